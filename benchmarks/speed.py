@@ -139,41 +139,57 @@ class Load:
 # -- the fluid loop's work --------------------------------------------------------------
 
 
-CELL_SPLIT = 4  # libsph's SPH_CELL_SPLIT: cells are 2h tall and 2h / CELL_SPLIT wide
+CELL_SPLIT = 4  # libsph's SPH_CELL_SPLIT: cells are 2h / CELL_SPLIT wide
+ROW_SPLIT = 1  # libsph's SPH_ROW_SPLIT: and 2h / ROW_SPLIT tall
+VEC = 4  # libsph's SPH_VEC: lanes per vector
 
 
 def candidates(sim: sphwall.Simulation) -> float:
     """Lanes the fluid loop (fluid.c, fluid_pairs_half) computes for the
-    current positions: each fluid particle s of a cell meets every later entry
-    of its cell, the entries of the next CELL_SPLIT cells of its row, and those
-    of the row above from CELL_SPLIT cells left to CELL_SPLIT right, inside the
-    support or not. The grid is the library's: over the particles' box grown
-    by 2h."""
+    current positions, inside the support or not: each fluid particle meets
+    the later entries of its cell and those of the next CELL_SPLIT cells of its
+    row, and in each of the ROW_SPLIT rows above the cells under the chord of
+    its support at that row's lower edge; every run rounded up to whole
+    vectors of VEC lanes. The grid is the library's: over the particles' box
+    grown by 2h."""
     x, y = sim.field("x"), sim.field("y")
-    nf, S = sim.fluid_count, CELL_SPLIT
-    fluid = numpy.arange(x.size) < nf
+    nf, S, R, h = sim.fluid_count, CELL_SPLIT, ROW_SPLIT, sim.h
+    cw, ch = 2.0 * h / S, 2.0 * h / R
 
-    def coords(v, cell):
-        lo, hi = v.min() - 2.0 * sim.h, v.max() + 2.0 * sim.h
+    def grid(v, cell):
+        lo, hi = v.min() - 2.0 * h, v.max() + 2.0 * h
         nc = max(1, min(16384, int(numpy.ceil((hi - lo) / cell))))
-        return numpy.clip(numpy.floor((v - lo) * (1.0 / cell)), 0, nc - 1).astype(numpy.int64), nc
+        return lo, nc, lambda u: numpy.clip(numpy.floor((u - lo) * (1.0 / cell)), 0, nc - 1).astype(numpy.int64)
 
-    cx, ncx = coords(x, 2.0 * sim.h / S)
-    cy, ncy = coords(y, 2.0 * sim.h)
+    xlo, ncx, xcoord = grid(x, cw)
+    ylo, ncy, ycoord = grid(y, ch)
+    cx, cy = xcoord(x), ycoord(y)
     total = numpy.zeros((ncy, ncx))
-    nflu = numpy.zeros((ncy, ncx))
     numpy.add.at(total, (cy, cx), 1.0)
-    numpy.add.at(nflu, (cy[fluid], cx[fluid]), 1.0)
-    # running sums along the rows, with S empty columns each side and an empty row on top
-    pad = numpy.zeros((ncy + 1, ncx + 2 * S))
-    pad[:ncy, S:ncx + S] = total
-    run = numpy.concatenate([numpy.zeros((ncy + 1, 1)), numpy.cumsum(pad, axis=1)], axis=1)
-    col = numpy.arange(ncx) + S  # a cell's column in pad
-    right = run[:ncy, col + S + 1] - run[:ncy, col + 1]  # the next S cells of the row
-    above = run[1:, col + S + 1] - run[1:, col - S]  # the row above, S cells either side
-    m = total + right + above
-    f = nflu
-    return float(numpy.sum(f * m - f * (f + 1) / 2))
+    run = numpy.concatenate([numpy.zeros((ncy, 1)), numpy.cumsum(total, axis=1)], axis=1)  # run[r, c]: before cell c
+
+    def vectors(count):
+        return numpy.ceil(count / VEC) * VEC
+
+    # a fluid particle's rank in its cell: a cell holds its entries by index, the fluid ones first
+    fx, fy, fcx, fcy = x[:nf], y[:nf], cx[:nf], cy[:nf]
+    cell = fcy * ncx + fcx
+    order = numpy.argsort(cell, kind="stable")
+    first = numpy.searchsorted(cell[order], cell[order], side="left")
+    rank = numpy.empty(nf, dtype=numpy.int64)
+    rank[order] = numpy.arange(nf) - first
+    own = total[fcy, fcx] - rank - 1 + run[fcy, numpy.minimum(fcx + S, ncx - 1) + 1] - run[fcy, fcx + 1]
+    lanes = vectors(own)
+    for r in range(1, R + 1):
+        row = fcy + r
+        ok = row < ncy
+        dy = ylo + row * ch - fy - 1e-6 * ch
+        ok &= dy < 2.0 * h
+        half = numpy.where(dy > 0.0, numpy.sqrt(numpy.maximum(4.0 * h * h - dy * dy, 0.0)), 2.0 * h) + 1e-6 * cw
+        rr = numpy.minimum(row, ncy - 1)
+        count = run[rr, xcoord(fx + half) + 1] - run[rr, xcoord(fx - half)]
+        lanes += numpy.where(ok, vectors(count), 0.0)
+    return float(numpy.sum(lanes))
 
 
 # -- the machine's peak (benchmarks/peak.c) -----------------------------------------------
@@ -197,18 +213,20 @@ _MEM = re.compile(r"-?(0x[0-9a-f]+)?\([^)]*\)")
 
 
 def fluid_loop_instructions(lib: Path | None = None) -> dict:
-    """The instruction mix of the vector loop of fluid_pairs_half for the eddy
+    """The instruction mix of the vector loop of the fluid loop for the eddy
     viscosity (the default), read from the disassembly of a build (default:
-    the extension the benchmarks run). Among the loops (backward branches) of
-    fluid_pairs_half, the eddy one has the most vsqrtpd: two per vector of
-    lanes (q, and |v|/r of Eq. 10), where the other viscosities have one."""
+    the extension the benchmarks run). fluid_pairs_half is inlined into the
+    row loops (sph_fluid_rates._omp_fn.*); among their loops (backward
+    branches), the eddy one's vector body is the innermost with the most
+    vsqrtpd: two per vector of lanes (q, and |v|/r of Eq. 10), where the other
+    viscosities have one."""
     lib = lib or extension_path()
     text = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(lib)], check=True, capture_output=True,
                           text=True).stdout
     best = None
     for func in re.split(r"\n(?=[0-9a-f]+ <)", text):
         head = func.split("\n", 1)[0]
-        if "<fluid_pairs_half" not in head:
+        if "<fluid_pairs_half" not in head and "<sph_fluid_rates" not in head:
             continue
         insns = []
         for line in func.splitlines()[1:]:
@@ -224,7 +242,7 @@ def fluid_loop_instructions(lib: Path | None = None) -> dict:
             if t >= a or t not in addr:
                 continue
             body = insns[addr[t]:k + 1]
-            key = (sum(1 for _, o, _ in body if o.startswith("vsqrtpd")), len(body))
+            key = (sum(1 for _, o, _ in body if o.startswith("vsqrtpd")), -len(body))  # the innermost such loop
             if best is None or key > best[0]:
                 best = (key, head, body)
     if best is None or best[0][0] == 0:

@@ -17,7 +17,7 @@ from .cases import Case, FluidBlock, Probes, Run, Solver, Wall, martin_moyce, wa
 from .errors import Blowup, FailedState, InvalidInput, OutOfMemory, SphError, Unsupported
 from .simulation import FIELDS, Diagnostics, Simulation, Snapshot, WallMethod, version, wall_methods
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 __all__ = [
     "Case", "FluidBlock", "Probes", "Run", "Solver", "Wall", "martin_moyce", "wall_method_names",

@@ -6,6 +6,7 @@
  * Each particle gathers its own sums over its neighbours (no scatter, no
  * atomics): the sums run in the fixed order of the cell list, so the result
  * is bitwise the same for any number of threads. */
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -162,10 +163,22 @@ void sph_packed_free(sph_packed *pk)
     memset(pk, 0, sizeof *pk);
 }
 
+/* a far-away entry: never inside anyone's support, and no fluid */
+static void pack_padding(sph_packed *pk, int k)
+{
+    pk->x[k] = pk->y[k] = 1e300;
+    pk->vx[k] = pk->vy[k] = pk->pr[k] = pk->fluid[k] = 0.0;
+    pk->rho[k] = 1.0;
+}
+
 sph_status sph_pack(sph_world *w)
 {
     sph_packed *pk = &w->packed;
-    const int n = w->n, nf = w->n_fluid, need = n + SPH_LANES;
+    const sph_grid *g = &w->grid;
+    const int nf = w->n_fluid, ncx = g->ncell[0], rows = g->total_cells / ncx, pad = SPH_VEC - 1;
+    const double need_d = (double)w->n + (double)rows * pad;
+    if (need_d > INT_MAX) return SPH_ERR_NOMEM;
+    const int need = (int)need_d;
     if (need > pk->capacity) {
         sph_packed_free(pk);
         double **a[] = {&pk->x, &pk->y, &pk->vx, &pk->vy, &pk->rho, &pk->pr, &pk->fluid,
@@ -177,38 +190,40 @@ sph_status sph_pack(sph_world *w)
             }
         pk->capacity = need;
     }
-    const int *idx = w->grid.index;
+    pk->rows = rows;
+    pk->pad = pad;
+    const int *idx = g->index;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int k = 0; k < n; k++) {
-        const int j = idx[k];
-        const double r = w->rho[j];
-        pk->x[k] = w->pos[0][j];
-        pk->y[k] = w->pos[1][j];
-        pk->vx[k] = w->vel[0][j];
-        pk->vy[k] = w->vel[1][j];
-        pk->rho[k] = r;
-        pk->pr[k] = w->p[j] / (r * r);
-        pk->fluid[k] = j < nf ? 1.0 : 0.0;
-    }
-    /* padding: far away, never inside anyone's support */
-    for (int k = n; k < need; k++) {
-        pk->x[k] = pk->y[k] = 1e300;
-        pk->vx[k] = pk->vy[k] = pk->pr[k] = pk->fluid[k] = 0.0;
-        pk->rho[k] = 1.0;
+    for (int r = 0; r < rows; r++) {
+        const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
+        for (int k = kb; k < ke; k++) {
+            const int j = idx[k], q = k + off;
+            const double rho = w->rho[j];
+            pk->x[q] = w->pos[0][j];
+            pk->y[q] = w->pos[1][j];
+            pk->vx[q] = w->vel[0][j];
+            pk->vy[q] = w->vel[1][j];
+            pk->rho[q] = rho;
+            pk->pr[q] = w->p[j] / (rho * rho);
+            pk->fluid[q] = j < nf ? 1.0 : 0.0;
+        }
+        for (int q = ke + off; q < ke + off + pad; q++) pack_padding(pk, q);
     }
     return SPH_OK;
 }
 
-/* The pairs of packed entry s (a fluid particle) with the entries kb1..ke1-1 and kb2..ke2-1,
- * each pair once (Newton's third law: every fluid particle has the mass
- * rho0 d0^2), summed into the packed accumulators. The loop is one
- * contiguous run that the compiler vectorises; its sums are an OpenMP simd
- * reduction, whose order is fixed by the binary and the data, never by the
- * number of threads. Wall entries are masked to F = 0. `model` is a constant
- * at each call site, so each viscosity gets its own specialised loop. */
-static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *pk, int s, int kb1, int ke1,
-                                    int kb2, int ke2, int model, double diff, double hgx, double hgy, double mass,
-                                    double *nu_out, long *pairs_out)
+/* The pairs of packed entry s (a fluid particle) with the runs of entries
+ * rb[r]..re[r]-1, r < nrun, each pair once (Newton's third law: every fluid
+ * particle has the mass rho0 d0^2), summed into the packed accumulators. A
+ * run is taken SPH_VEC lanes at a time, rounded up to whole vectors (the
+ * lanes past its end are in the same row or its padding, outside the support,
+ * and add zeros); the lanes keep their own sums across all runs, added up
+ * once at the end, in an order fixed by the data, never by the number of
+ * threads. Wall entries are masked to F = 0. `model` is a constant at each
+ * call site, so each viscosity gets its own specialised loop. */
+static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *pk, int s, const int *rb,
+                                    const int *re, int nrun, int model, double diff, double hgx, double hgy,
+                                    double mass, double *nu_out, long *pairs_out)
 {
     const double *restrict px = pk->x, *restrict py = pk->y, *restrict pvx = pk->vx, *restrict pvy = pk->vy,
                            *restrict prh = pk->rho, *restrict ppr = pk->pr, *restrict pfl = pk->fluid;
@@ -216,88 +231,114 @@ static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *
     const double xi = px[s], yi = py[s], vxi = pvx[s], vyi = pvy[s], rhoi = prh[s], pri = ppr[s];
     const double inv_h = 1.0 / k->h, h2x4 = k->h2x4, eps2 = k->eps2, fr = k->fr_scale;
     const double eddy = k->eddy, alpha_ch = k->alpha_ch, lam4 = k->lam4;
-    double sax = 0.0, say = 0.0, sdr = 0.0, sdd = 0.0, numax = 0.0;
-    long pairs = 0;
-    for (int run = 0; run < 2; run++) { /* the rest of the own row, then the row above */
-        const int kb = run ? kb2 : kb1, ke = run ? ke2 : ke1;
-#pragma omp simd reduction(+ : sax, say, sdr, sdd, pairs) reduction(max : numax)
-        for (int kk = kb; kk < ke; kk++) {
-            const double dx = xi - px[kk], dy = yi - py[kk];
-            const double r2 = dx * dx + dy * dy;
-            const int in = (r2 < h2x4) & (r2 > 0.0) & (pfl[kk] != 0.0);
-            pairs += in;
-            const double r2s = in ? r2 : 1.0; /* keeps the masked lanes finite */
-            const double q = sqrt(r2s) * inv_h, t = 2.0 - q;
-            const double vdx = vxi - pvx[kk], vdy = vyi - pvy[kk];
-            const double vr = vdx * dx + vdy * dy, rhoj = prh[kk];
-            /* one division serves 1/q, 1/(r^2 + eps^2) and 1/(rho_i + rho_j) */
-            const double r2e = r2s + eps2, rs = rhoi + rhoj;
-            const double inv = 1.0 / (q * r2e * rs);
-            const double inv_q = inv * r2e * rs, inv_r2e = inv * q * rs, inv_rs = inv * q * r2e;
-            /* F = W'/r (pair.h, sph_pair_F) */
-            const double fq = q < 1.0 ? -3.0 + 2.25 * q : -0.75 * t * t * inv_q;
-            const double F = in ? fr * fq : 0.0;
-            const double mF = mass * F;
-            double radial = -(pri + ppr[kk]) * mF, along = 0.0, nu = 0.0;
-            if (model == SPH_VISCOSITY_EDDY) {
-                /* Eq. 10 and Eq. 8 (pair.h, sph_pair_momentum) */
-                const double nu_in = eddy * sqrt((vdx * vdx + vdy * vdy) * inv_r2e);
-                nu = in ? nu_in : 0.0;
-                const double nup = 2.0 * nu * inv_rs;
-                radial += nup * (1.0 / 3.0) * vr * inv_r2e * mF; /* a multiplication: divisions are the bottleneck */
-                along = nup * mF;
-            } else if (model == SPH_VISCOSITY_ARTIFICIAL) {
-                const double av = 2.0 * alpha_ch * vr * inv_r2e * inv_rs * mF;
-                radial += vr < 0.0 ? av : 0.0;
-                nu = alpha_ch / 8.0;
-            } else {
-                along = lam4 * r2s * inv_r2e * inv_rs * mF;
-                nu = 0.25 * lam4;
+    double sax[SPH_VEC] = {0}, say[SPH_VEC] = {0}, sdr[SPH_VEC] = {0}, sdd[SPH_VEC] = {0}, numax[SPH_VEC] = {0};
+    long pairs[SPH_VEC] = {0};
+    for (int run = 0; run < nrun; run++) {
+        for (int kv = rb[run]; kv < re[run]; kv += SPH_VEC) {
+#pragma omp simd
+            for (int l = 0; l < SPH_VEC; l++) {
+                const int kk = kv + l;
+                const double dx = xi - px[kk], dy = yi - py[kk];
+                const double r2 = dx * dx + dy * dy;
+                const int in = (r2 < h2x4) & (r2 > 0.0) & (pfl[kk] != 0.0);
+                pairs[l] += in;
+                const double r2s = in ? r2 : 1.0; /* keeps the masked lanes finite */
+                const double q = sqrt(r2s) * inv_h, t = 2.0 - q;
+                const double vdx = vxi - pvx[kk], vdy = vyi - pvy[kk];
+                const double vr = vdx * dx + vdy * dy, rhoj = prh[kk];
+                /* one division serves 1/q, 1/(r^2 + eps^2) and 1/(rho_i + rho_j) */
+                const double r2e = r2s + eps2, rs = rhoi + rhoj;
+                const double inv = 1.0 / (q * r2e * rs);
+                const double inv_q = inv * r2e * rs, inv_r2e = inv * q * rs, inv_rs = inv * q * r2e;
+                /* F = W'/r (pair.h, sph_pair_F) */
+                const double fq = q < 1.0 ? -3.0 + 2.25 * q : -0.75 * t * t * inv_q;
+                const double F = in ? fr * fq : 0.0;
+                const double mF = mass * F;
+                double radial = -(pri + ppr[kk]) * mF, along = 0.0, nu = 0.0;
+                if (model == SPH_VISCOSITY_EDDY) {
+                    /* Eq. 10 and Eq. 8 (pair.h, sph_pair_momentum) */
+                    const double nu_in = eddy * sqrt((vdx * vdx + vdy * vdy) * inv_r2e);
+                    nu = in ? nu_in : 0.0;
+                    const double nup = 2.0 * nu * inv_rs;
+                    radial += nup * (1.0 / 3.0) * vr * inv_r2e * mF; /* a multiplication: divisions are the bottleneck */
+                    along = nup * mF;
+                } else if (model == SPH_VISCOSITY_ARTIFICIAL) {
+                    const double av = 2.0 * alpha_ch * vr * inv_r2e * inv_rs * mF;
+                    radial += vr < 0.0 ? av : 0.0;
+                    nu = alpha_ch / 8.0;
+                } else {
+                    along = lam4 * r2s * inv_r2e * inv_rs * mF;
+                    nu = 0.25 * lam4;
+                }
+                const double fx = radial * dx + along * vdx, fy = radial * dy + along * vdy;
+                /* Eq. 9 is symmetric in i and j; the density flux of Eq. 16 is antisymmetric */
+                const double cont = mF * vr, flux = diff * (rhoi - rhoj - hgx * dx - hgy * dy) * F, dg = diff * F;
+                sax[l] += fx;
+                say[l] += fy;
+                sdr[l] += cont + flux;
+                sdd[l] += dg;
+                bax[kk] -= fx;
+                bay[kk] -= fy;
+                bdr[kk] += cont - flux;
+                bdd[kk] += dg;
+                numax[l] = nu > numax[l] ? nu : numax[l];
             }
-            const double fx = radial * dx + along * vdx, fy = radial * dy + along * vdy;
-            /* Eq. 9 is symmetric in i and j; the density flux of Eq. 16 is antisymmetric */
-            const double cont = mF * vr, flux = diff * (rhoi - rhoj - hgx * dx - hgy * dy) * F, dg = diff * F;
-            sax += fx;
-            say += fy;
-            sdr += cont + flux;
-            sdd += dg;
-            bax[kk] -= fx;
-            bay[kk] -= fy;
-            bdr[kk] += cont - flux;
-            bdd[kk] += dg;
-            numax = nu > numax ? nu : numax;
         }
     }
-    bax[s] += sax;
-    bay[s] += say;
-    bdr[s] += sdr;
-    bdd[s] += sdd;
-    *nu_out = numax > *nu_out ? numax : *nu_out;
-    *pairs_out += 2 * pairs; /* ordered pairs, as the reference loop counts them */
+    double tax = 0.0, tay = 0.0, tdr = 0.0, tdd = 0.0, tnu = *nu_out;
+    long tpairs = 0;
+    for (int l = 0; l < SPH_VEC; l++) {
+        tax += sax[l];
+        tay += say[l];
+        tdr += sdr[l];
+        tdd += sdd[l];
+        tnu = numax[l] > tnu ? numax[l] : tnu;
+        tpairs += pairs[l];
+    }
+    bax[s] += tax;
+    bay[s] += tay;
+    bdr[s] += tdr;
+    bdd[s] += tdd;
+    *nu_out = tnu;
+    *pairs_out += 2 * tpairs; /* ordered pairs, as the reference loop counts them */
 }
 
 /* Each fluid particle with the later entries of its own row of cells up to
- * SPH_CELL_SPLIT cells to the right, and with the row above from
- * SPH_CELL_SPLIT cells left to as many right: each pair of particles once,
- * both runs contiguous in the packed arrays. A row's pairs write its own row
- * and the one above, so the rows go in 2 colours (even, odd), each colour in
- * parallel without races; every particle then receives its sums in an order
- * fixed by the grid, whatever the number of threads. */
+ * SPH_CELL_SPLIT cells to the right, and with the SPH_ROW_SPLIT rows above,
+ * each trimmed to the cells under the chord of the support at the row's
+ * lowest edge (half-width sqrt(4h^2 - dy^2), dy from the particle to that
+ * edge, less a margin for rounding): each pair of particles once, every run
+ * contiguous in the packed arrays. A row's pairs write its own row and the
+ * SPH_ROW_SPLIT above, so the rows go in SPH_ROW_SPLIT + 1 colours, each
+ * colour in parallel without races; every particle then receives its sums in
+ * an order fixed by the grid, whatever the number of threads. */
 #define ROW_LOOP(MODEL)                                                                                       \
     _Pragma("omp parallel num_threads(w->n_threads) reduction(max : visc_max) reduction(+ : pairs)")        \
-    for (int colour = 0; colour < 2; colour++) {                                                            \
-        _Pragma("omp for schedule(static, 1)") for (int cy = colour; cy < ncy; cy += 2)                     \
+    for (int colour = 0; colour <= R; colour++) {                                                           \
+        _Pragma("omp for schedule(static, 1)") for (int cy = colour; cy < ncy; cy += R + 1)                 \
         {                                                                                                   \
-            const int *start = g->cell_start + cy * ncx, *above = start + ncx;                              \
+            const int *start = g->cell_start + cy * ncx, off = cy * pad;                                    \
+            const int rows = cy + R < ncy ? R : ncy - 1 - cy;                                               \
             for (int cx = 0; cx < ncx; cx++) {                                                              \
                 const int cb = start[cx], ce = start[cx + 1];                                               \
                 if (cb == ce || g->index[cb] >= nf) continue; /* empty, or wall particles only */           \
-                const int own_end = start[cx + S < ncx ? cx + S + 1 : ncx];                                 \
-                const int up_b = cy + 1 < ncy ? above[cx > S ? cx - S : 0] : 0;                             \
-                const int up_e = cy + 1 < ncy ? above[cx + S < ncx ? cx + S + 1 : ncx] : 0;                 \
+                int rb[SPH_ROW_SPLIT + 1], re[SPH_ROW_SPLIT + 1];                                           \
+                re[0] = start[cx + S < ncx ? cx + S + 1 : ncx] + off;                                       \
                 for (int s = cb; s < ce && g->index[s] < nf; s++) {                                         \
-                    fluid_pairs_half(&k, pk, s, s + 1, own_end, up_b, up_e, MODEL, diff, hgx, hgy, mass,     \
-                                     &visc_max, &pairs);                                                    \
+                    const int ps = s + off; /* its packed entry */                                          \
+                    const double xs = pk->x[ps], ys = pk->y[ps];                                            \
+                    int nrun = 1;                                                                           \
+                    rb[0] = ps + 1;                                                                         \
+                    for (int r = 1; r <= rows; r++) {                                                       \
+                        const double dy = ylo + (cy + r) * cell_y - ys - margin_y;                          \
+                        if (dy >= two_h) break;                                                             \
+                        const double half = (dy > 0.0 ? sqrt(k.h2x4 - dy * dy) : two_h) + margin_x;         \
+                        const int *row = start + r * ncx, roff = off + r * pad;                             \
+                        rb[nrun] = row[sph_grid_coord(g, 0, xs - half)] + roff;                             \
+                        re[nrun] = row[sph_grid_coord(g, 0, xs + half) + 1] + roff;                         \
+                        nrun++;                                                                             \
+                    }                                                                                       \
+                    fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, diff, hgx, hgy, mass, &visc_max, &pairs); \
                 }                                                                                           \
             }                                                                                               \
         }                                                                                                   \
@@ -309,7 +350,7 @@ void sph_fluid_rates(sph_world *w)
         fluid_rates_reference(w);
         return;
     }
-    const int nf = w->n_fluid, n = w->n, S = SPH_CELL_SPLIT;
+    const int nf = w->n_fluid, S = SPH_CELL_SPLIT, R = SPH_ROW_SPLIT;
     const sph_pair_consts k = sph_pair_setup(w);
     const double diff = w->diffusion * w->c * w->h * w->d0 * w->d0; /* 0.4 c h V0 of Eq. 16 */
     const double hg = w->diffusion_hydrostatic ? w->rho0 / (w->c * w->c) : 0.0;
@@ -317,9 +358,14 @@ void sph_fluid_rates(sph_world *w)
     const double mass = w->mass[0]; /* every fluid particle has rho0 d0^2 */
     const sph_grid *g = &w->grid;
     const sph_packed *pk = &w->packed;
-    const int ncx = g->ncell[0], ncy = g->ncell[1];
+    const int ncx = g->ncell[0], ncy = pk->rows, pad = pk->pad;
+    /* the rows' edges are at ylo + row * cell_y; the margins (a millionth of a
+     * cell) cover the rounding of the grid's coordinates */
+    const double cell_x = 1.0 / g->inv_cell[0], cell_y = 1.0 / g->inv_cell[1], ylo = g->lo[1];
+    const double two_h = 2.0 * w->h, margin_x = 1e-6 * cell_x, margin_y = 1e-6 * cell_y;
+    const int npk = g->cell_start[g->total_cells] + ncy * pad;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int i = 0; i < n; i++) pk->ax[i] = pk->ay[i] = pk->dr[i] = pk->dd[i] = 0.0;
+    for (int q = 0; q < npk; q++) pk->ax[q] = pk->ay[q] = pk->dr[q] = pk->dd[q] = 0.0;
     double visc_max = 0.0;
     long pairs = 0;
     switch (w->viscosity) {
@@ -331,13 +377,16 @@ void sph_fluid_rates(sph_world *w)
     double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho, *dd = w->rates.diff_diag;
     const int *idx = g->index;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int kk = 0; kk < n; kk++) {
-        const int j = idx[kk];
-        if (j >= nf) continue;
-        ax[j] = pk->ax[kk];
-        ay[j] = pk->ay[kk];
-        dr[j] = pk->dr[kk];
-        dd[j] = pk->dd[kk];
+    for (int r = 0; r < ncy; r++) {
+        const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
+        for (int kk = kb; kk < ke; kk++) {
+            const int j = idx[kk];
+            if (j >= nf) continue;
+            ax[j] = pk->ax[kk + off];
+            ay[j] = pk->ay[kk + off];
+            dr[j] = pk->dr[kk + off];
+            dd[j] = pk->dd[kk + off];
+        }
     }
     w->rates.visc_max = visc_max;
     w->fluid_pairs = (double)pairs;

@@ -21,21 +21,32 @@ typedef struct sph_grid {
     int capacity;     /* particles the index arrays hold */
 } sph_grid;
 
-/* Cells are 2h tall but 2h / SPH_CELL_SPLIT wide: the neighbours of a
- * particle are in the rows above and below and SPH_CELL_SPLIT cells either
- * side, 27h^2 of candidates (36h^2 with square 2h cells) for a support of
- * 4 pi h^2; and a row of such cells is one contiguous run of the index. */
+/* Cells are 2h / SPH_ROW_SPLIT tall and 2h / SPH_CELL_SPLIT wide: the
+ * neighbours of a particle are in the SPH_ROW_SPLIT rows above and below and
+ * SPH_CELL_SPLIT cells either side, and a row of cells is one contiguous run of
+ * the index. Thin rows let the fluid loop trim each row above a particle to
+ * the chord of its support (fluid.c). */
 #define SPH_CELL_SPLIT 4
+#define SPH_ROW_SPLIT 1
+static inline void sph_cell_size(double h, double cell[3])
+{
+    cell[0] = 2.0 * h / SPH_CELL_SPLIT;
+    cell[1] = 2.0 * h / SPH_ROW_SPLIT;
+    cell[2] = 2.0 * h / SPH_ROW_SPLIT;
+}
 /* The cell list holds at most max(SPH_GRID_MIN_CAP, 8 n) cells (grid.c). */
 #define SPH_GRID_MIN_CAP 4194304.0
 
-/* The particle data the neighbour loops read, copied in cell order once per
- * rate evaluation: a row of cells is then one contiguous run, which the
- * loops stream through vectorised, and the fluid loop sums into the
- * accumulators in the same order. Padded with SPH_LANES far-away entries. */
-#define SPH_LANES 8
+/* The particle data the fluid loop reads, copied in cell order once per rate
+ * evaluation: a row of cells is then one contiguous run, which the loop
+ * streams through SPH_VEC lanes at a time, and sums into the accumulators in
+ * the same order. Each row is followed by SPH_VEC - 1 far-away entries, so a
+ * run rounded up to whole vectors stays inside its own row (fluid.c). */
+#define SPH_VEC 4
 typedef struct sph_packed {
     int capacity;
+    int rows;                           /* rows of cells; row r starts at cell_start[r ncx] + r pad */
+    int pad;                            /* far-away entries after each row */
     double *x, *y, *vx, *vy, *rho, *pr; /* pr = P / rho^2 */
     double *fluid;                      /* 1 for a fluid particle, 0 for a wall particle */
     double *ax, *ay, *dr, *dd;          /* the fluid loop's sums, in the same order */

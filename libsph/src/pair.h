@@ -8,7 +8,8 @@
 #include "internal.h"
 
 /* The cells around particle i: rows y0..y1, and in each row the contiguous
- * run of the sorted index from cell x0 to x1 (SPH_CELL_SPLIT cells each side). */
+ * run of the sorted index from cell x0 to x1 (SPH_CELL_SPLIT cells each side,
+ * SPH_ROW_SPLIT rows above and below). */
 typedef struct cell_block {
     int x0, x1, y0, y1, ncx;
 } cell_block;
@@ -17,9 +18,9 @@ static inline cell_block block_of(const sph_grid *g, int i)
 {
     const int ncx = g->ncell[0], ncy = g->ncell[1];
     const int cx = g->cell_of[i] % ncx, cy = g->cell_of[i] / ncx;
-    const int s = SPH_CELL_SPLIT;
-    cell_block b = {cx > s ? cx - s : 0, cx < ncx - 1 - s ? cx + s : ncx - 1, cy > 0 ? cy - 1 : 0,
-                    cy < ncy - 1 ? cy + 1 : ncy - 1, ncx};
+    const int s = SPH_CELL_SPLIT, r = SPH_ROW_SPLIT;
+    cell_block b = {cx > s ? cx - s : 0, cx < ncx - 1 - s ? cx + s : ncx - 1, cy > r ? cy - r : 0,
+                    cy < ncy - 1 - r ? cy + r : ncy - 1, ncx};
     return b;
 }
 

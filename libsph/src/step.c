@@ -70,7 +70,8 @@ sph_status sph_compute_rates(sph_world *w)
             hi[d] = w->domain_hi[d];
         }
     }
-    const double cell[SPH_MAX_DIM] = {2.0 * w->h / SPH_CELL_SPLIT, 2.0 * w->h, 2.0 * w->h};
+    double cell[SPH_MAX_DIM];
+    sph_cell_size(w->h, cell);
     if (sph_grid_build(&w->grid, dim, (const double *const *)w->pos, n, lo, hi, cell))
         return sph_fail(w, SPH_ERR_NOMEM, "out of memory for the cell list");
     /* the Shepard filter every N steps (SPHysics), on the state the step starts from */

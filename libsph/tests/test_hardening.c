@@ -251,7 +251,8 @@ void test_hardening_grid_cells_capped(void)
     double x[3] = {0.0, 0.01, 1000.0}, y[3] = {0.0, 0.0, 1000.0};
     const double *pos[SPH_MAX_DIM] = {x, y, NULL};
     const double h = 0.012, lo[SPH_MAX_DIM] = {-2 * h, -2 * h, 0}, hi[SPH_MAX_DIM] = {1000 + 2 * h, 1000 + 2 * h, 0};
-    const double cell[SPH_MAX_DIM] = {2.0 * h / SPH_CELL_SPLIT, 2.0 * h, 2.0 * h};
+    double cell[SPH_MAX_DIM];
+    sph_cell_size(h, cell);
     sph_grid g;
     memset(&g, 0, sizeof g);
     REQUIRE(sph_grid_build(&g, 2, pos, 3, lo, hi, cell) == SPH_OK, "grid build");

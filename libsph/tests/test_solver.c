@@ -31,13 +31,14 @@ void test_neighbours_brute_force(void)
     const double lo[SPH_MAX_DIM] = {0, 0, 0}, hi[SPH_MAX_DIM] = {1, 1, 0};
     sph_grid g;
     memset(&g, 0, sizeof g);
-    const double cell[SPH_MAX_DIM] = {2.0 * h / SPH_CELL_SPLIT, 2.0 * h, 2.0 * h};
+    double cell[SPH_MAX_DIM];
+    sph_cell_size(h, cell);
     REQUIRE(sph_grid_build(&g, 2, pos, N, lo, hi, cell) == SPH_OK, "grid build");
     long found = 0, brute = 0, missing = 0;
     for (int i = 0; i < N; i++) {
         const int cx = g.cell_of[i] % g.ncell[0], cy = g.cell_of[i] / g.ncell[0];
         char *seen = calloc(N, 1);
-        for (int yy = cy - 1; yy <= cy + 1; yy++)
+        for (int yy = cy - SPH_ROW_SPLIT; yy <= cy + SPH_ROW_SPLIT; yy++)
             for (int xx = cx - SPH_CELL_SPLIT; xx <= cx + SPH_CELL_SPLIT; xx++) {
                 if (xx < 0 || yy < 0 || xx >= g.ncell[0] || yy >= g.ncell[1]) continue;
                 const int c = yy * g.ncell[0] + xx;
@@ -420,47 +421,58 @@ void test_laminar_shear_decay(void)
 }
 
 /* The vectorised fluid loop agrees with the reference loop (pair.h) to
- * rounding, for every viscosity it serves, on a disturbed flow. */
+ * rounding, and finds the same pairs, for every viscosity it serves: on a
+ * disturbed flow, and on a lattice shaken by up to 0.45 d0 each way beside
+ * dynamic wall particles (the trimmed rows, the masked wall entries). */
 void test_fast_loop_matches_reference(void)
 {
-    for (int visc = 0; visc < SPH_VISCOSITY_LAMINAR_SPS; visc++) {
-        test_tank t;
-        test_tank_init(&t, 30, 15, 0.005);
-        t.def.viscosity = (sph_viscosity)visc;
-        double *vel = calloc(2 * (size_t)t.def.n_particles, sizeof(double));
-        for (int i = 0; i < t.def.n_particles; i++) {
-            t.pos[2 * i] += 0.2 * 0.005 * sin(3.1 * i);
-            vel[2 * i] = 0.3 * sin(1.3 * i);
-            vel[2 * i + 1] = 0.2 * cos(0.7 * i);
-        }
-        t.def.vel = vel;
-        sph_world *fast = test_create(&t.def), *ref = test_create(&t.def);
-        if (fast && ref) {
-            ref->reference_loops = 1;
-            REQUIRE(sph_compute_rates(fast) == SPH_OK && sph_compute_rates(ref) == SPH_OK, "rates");
-            double amax = 0.0, da = 0.0, dmax = 0.0, dd = 0.0;
+    for (int layout = 0; layout < 2; layout++)
+        for (int visc = 0; visc < SPH_VISCOSITY_LAMINAR_SPS; visc++) {
+            test_tank t;
+            const double d0 = 0.005;
+            test_tank_init(&t, 30, 15, d0);
+            t.def.viscosity = (sph_viscosity)visc;
+            if (layout) t.def.wall_method = "dynamic";
+            double *vel = calloc(2 * (size_t)t.def.n_particles, sizeof(double));
             for (int i = 0; i < t.def.n_particles; i++) {
-                for (int d = 0; d < 2; d++) {
-                    amax = fmax(amax, fabs(ref->rates.acc[d][i]));
-                    da = fmax(da, fabs(fast->rates.acc[d][i] - ref->rates.acc[d][i]));
+                if (layout) {
+                    t.pos[2 * i] += 0.45 * d0 * (2.0 * uniform() - 1.0);
+                    t.pos[2 * i + 1] += 0.45 * d0 * (2.0 * uniform() - 1.0);
+                } else {
+                    t.pos[2 * i] += 0.2 * d0 * sin(3.1 * i);
                 }
-                dmax = fmax(dmax, fabs(ref->rates.drho[i]));
-                dd = fmax(dd, fabs(fast->rates.drho[i] - ref->rates.drho[i]));
+                vel[2 * i] = 0.3 * sin(1.3 * i);
+                vel[2 * i + 1] = 0.2 * cos(0.7 * i);
             }
-            MEASURED("viscosity %d: fast vs reference loop: acceleration %.2g, density rate %.2g (relative to the largest)",
-                     visc, da / amax, dd / dmax);
-            CHECK(da <= 1e-12 * amax && dd <= 1e-12 * dmax, "viscosity %d: fast loop differs by %.3g / %.3g", visc,
-                  da / amax, dd / dmax);
-            CHECK(fast->fluid_pairs == ref->fluid_pairs && fast->fluid_pairs > 0, "pairs %g vs %g",
-                  fast->fluid_pairs, ref->fluid_pairs);
-            CHECK(fabs(fast->rates.visc_max - ref->rates.visc_max) <= 1e-12 * ref->rates.visc_max,
-                  "viscosity %d: nu_max %.17g vs %.17g", visc, fast->rates.visc_max, ref->rates.visc_max);
+            t.def.vel = vel;
+            sph_world *fast = test_create(&t.def), *ref = test_create(&t.def);
+            if (fast && ref) {
+                ref->reference_loops = 1;
+                REQUIRE(sph_compute_rates(fast) == SPH_OK && sph_compute_rates(ref) == SPH_OK, "rates");
+                double amax = 0.0, da = 0.0, dmax = 0.0, dd = 0.0;
+                for (int i = 0; i < t.def.n_particles; i++) {
+                    for (int d = 0; d < 2; d++) {
+                        amax = fmax(amax, fabs(ref->rates.acc[d][i]));
+                        da = fmax(da, fabs(fast->rates.acc[d][i] - ref->rates.acc[d][i]));
+                    }
+                    dmax = fmax(dmax, fabs(ref->rates.drho[i]));
+                    dd = fmax(dd, fabs(fast->rates.drho[i] - ref->rates.drho[i]));
+                }
+                MEASURED("layout %d, viscosity %d: fast vs reference loop: acceleration %.2g, density rate %.2g "
+                         "(relative to the largest), %.0f pairs",
+                         layout, visc, da / amax, dd / dmax, ref->fluid_pairs);
+                CHECK(da <= 1e-12 * amax && dd <= 1e-12 * dmax, "layout %d, viscosity %d: fast loop differs by %.3g / %.3g",
+                      layout, visc, da / amax, dd / dmax);
+                CHECK(fast->fluid_pairs == ref->fluid_pairs && fast->fluid_pairs > 0, "layout %d: pairs %g vs %g",
+                      layout, fast->fluid_pairs, ref->fluid_pairs);
+                CHECK(fabs(fast->rates.visc_max - ref->rates.visc_max) <= 1e-12 * ref->rates.visc_max,
+                      "viscosity %d: nu_max %.17g vs %.17g", visc, fast->rates.visc_max, ref->rates.visc_max);
+            }
+            sph_world_destroy(fast);
+            sph_world_destroy(ref);
+            free(vel);
+            test_tank_free(&t);
         }
-        sph_world_destroy(fast);
-        sph_world_destroy(ref);
-        free(vel);
-        test_tank_free(&t);
-    }
 }
 
 /* The stage profile counts what ran: steps, rate evaluations (two per
