@@ -64,4 +64,5 @@ test: test-c
 clean:
 	rm -rf $(BUILD)
 
-include $(wildcard mk/*.mk)
+# python.mk first: the others use its VENV, VPY and PY_STAMP in their rules
+include mk/python.mk $(filter-out mk/python.mk,$(wildcard mk/*.mk))

@@ -182,7 +182,8 @@ def limits_summary(bench: Bench) -> str:
         f"{floor:.0f} ns per particle-step on one core: **{1e3 / floor:.1f} M particle-steps/s at most** "
         f"even if the rest of the step were free (it takes {max(rest, 0):.0f} ns now), against the target's "
         f"{1e9 / TARGETS[1]:.0f} ns. It runs at {r['ns_lane']:.1f} ns per lane. The levers: fewer lanes outside "
-        "the support, fewer square roots, and the extension's gathers (below). See *How far from the machine's limit*."
+        "the support (the runs are rounded up to whole vectors of 4), fewer square roots, and the stages other than "
+        "the fluid one, which take a larger share on 2 threads. See *How far from the machine's limit*."
         "\n")
 
 
@@ -582,9 +583,9 @@ def roofline_section(bench: Bench) -> str:
         "### One pair interaction",
         "",
         "The loop is `fluid_pairs_half` (libsph/src/fluid.c) with the eddy viscosity, the default: for a "
-        "particle it runs over the rest of its row up to 4 narrow cells on, then over the row above, one SIMD lane per "
-        "candidate, and computes every lane whether or not it is inside the support (the others are masked "
-        "to zero). Its instructions per lane, counted in the disassembly of the loop (`objdump`; "
+        "particle it runs over the rest of its row up to 4 narrow cells on, then over the cells of the row above "
+        "under the chord of its support, 4 lanes at a time with each run rounded up to whole vectors, and "
+        "computes every lane whether or not it is inside the support (the others are masked to zero). Its instructions per lane, counted in the disassembly of the loop (`objdump`; "
         "`speed.fluid_loop_instructions`), for the extension and for the Makefile's build:",
         "",
         table(["build", "lanes per iteration", "add/sub", "mul", "div", "sqrt", "flops", "bytes loaded",
@@ -622,7 +623,8 @@ def roofline_section(bench: Bench) -> str:
         f"it takes {r['ns_lane'] / lim:.1f} times the time its "
         + ("divisions and square roots" if r["t_div"] >= r["t_arith"] else "adds and multiplies")
         + " need; the rest is the loop's overhead for short runs of lanes (two runs, "
-        f"{r['lanes_per_particle']:.0f} lanes per particle in all, a few vectors and a remainder each)"
+        f"{r['lanes_per_particle']:.0f} lanes per particle in all, a few vectors each, and the setting up "
+        "of each run)"
         + (", and the gathers and scatters of the extension's build" if loop.get("gathers") else "") + ".",
         "",
     ]

@@ -3,9 +3,11 @@
  * continuity (Eq. 9) and the Molteni & Colagrossi density flux (Eq. 16).
  * Pressures follow Eq. 7. Also the SPS stress and the Shepard filter.
  *
- * Each particle gathers its own sums over its neighbours (no scatter, no
- * atomics): the sums run in the fixed order of the cell list, so the result
- * is bitwise the same for any number of threads. */
+ * No atomics: the reference loops gather each particle's sums over its
+ * neighbours; the fast loop takes each pair once and adds to both particles,
+ * its rows in colours that never write the same entries at once. Either way
+ * every sum runs in an order fixed by the cell list, so the result is bitwise
+ * the same for any number of threads. */
 #include <limits.h>
 #include <math.h>
 #include <stdlib.h>
@@ -13,6 +15,11 @@
 
 #ifdef _OPENMP
 #include <omp.h>
+static int thread_num(void) { return omp_get_thread_num(); }
+static int thread_count(void) { return omp_get_num_threads(); }
+#else
+static int thread_num(void) { return 0; }
+static int thread_count(void) { return 1; }
 #endif
 
 #include "pair.h"
@@ -303,6 +310,30 @@ static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *
     *pairs_out += 2 * tpairs; /* ordered pairs, as the reference loop counts them */
 }
 
+/* The particles in the rows of one colour: cy = colour + (SPH_ROW_SPLIT + 1) m. */
+static long colour_particles(const sph_grid *g, int ncy, int colour)
+{
+    const int ncx = g->ncell[0];
+    long n = 0;
+    for (int cy = colour; cy < ncy; cy += SPH_ROW_SPLIT + 1) n += g->cell_start[(cy + 1) * ncx] - g->cell_start[cy * ncx];
+    return n;
+}
+
+/* Rows of one colour: cy = colour + (SPH_ROW_SPLIT + 1) m. The first m at
+ * which the particles in the colour's rows before it reach `target` (the
+ * colour's row count if none). */
+static int colour_row_at(const sph_grid *g, int ncy, int colour, long target)
+{
+    const int ncx = g->ncell[0], step = SPH_ROW_SPLIT + 1;
+    long before = 0;
+    int m = 0;
+    for (int cy = colour; cy < ncy; cy += step, m++) {
+        if (before >= target) return m;
+        before += g->cell_start[(cy + 1) * ncx] - g->cell_start[cy * ncx];
+    }
+    return before >= target ? m : m + 1; /* m + 1: past the end, for a target that is never reached */
+}
+
 /* Each fluid particle with the later entries of its own row of cells up to
  * SPH_CELL_SPLIT cells to the right, and with the SPH_ROW_SPLIT rows above,
  * each trimmed to the cells under the chord of the support at the row's
@@ -311,34 +342,48 @@ static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *
  * contiguous in the packed arrays. A row's pairs write its own row and the
  * SPH_ROW_SPLIT above, so the rows go in SPH_ROW_SPLIT + 1 colours, each
  * colour in parallel without races; every particle then receives its sums in
- * an order fixed by the grid, whatever the number of threads. */
+ * an order fixed by the grid, whatever the number of threads. Each thread
+ * takes one block of consecutive rows of a colour, the blocks holding equal
+ * numbers of particles: a thread's rows, and the packed entries they write,
+ * lie together (in its core's cache) rather than every other row. */
 #define ROW_LOOP(MODEL)                                                                                       \
     _Pragma("omp parallel num_threads(w->n_threads) reduction(max : visc_max) reduction(+ : pairs)")        \
-    for (int colour = 0; colour <= R; colour++) {                                                           \
-        _Pragma("omp for schedule(static, 1)") for (int cy = colour; cy < ncy; cy += R + 1)                 \
-        {                                                                                                   \
-            const int *start = g->cell_start + cy * ncx, off = cy * pad;                                    \
-            const int rows = cy + R < ncy ? R : ncy - 1 - cy;                                               \
-            for (int cx = 0; cx < ncx; cx++) {                                                              \
-                const int cb = start[cx], ce = start[cx + 1];                                               \
-                if (cb == ce || g->index[cb] >= nf) continue; /* empty, or wall particles only */           \
-                int rb[SPH_ROW_SPLIT + 1], re[SPH_ROW_SPLIT + 1];                                           \
-                re[0] = start[cx + S < ncx ? cx + S + 1 : ncx] + off;                                       \
-                for (int s = cb; s < ce && g->index[s] < nf; s++) {                                         \
-                    const int ps = s + off; /* its packed entry */                                          \
-                    const double xs = pk->x[ps], ys = pk->y[ps];                                            \
-                    int nrun = 1;                                                                           \
-                    rb[0] = ps + 1;                                                                         \
-                    for (int r = 1; r <= rows; r++) {                                                       \
-                        const double dy = ylo + (cy + r) * cell_y - ys - margin_y;                          \
-                        if (dy >= two_h) break;                                                             \
-                        const double half = (dy > 0.0 ? sqrt(k.h2x4 - dy * dy) : two_h) + margin_x;         \
-                        const int *row = start + r * ncx, roff = off + r * pad;                             \
-                        rb[nrun] = row[sph_grid_coord(g, 0, xs - half)] + roff;                             \
-                        re[nrun] = row[sph_grid_coord(g, 0, xs + half) + 1] + roff;                         \
-                        nrun++;                                                                             \
+    {                                                                                                       \
+        const int t = thread_num(), nt = thread_count();                                                    \
+        for (int colour = 0; colour <= R; colour++) {                                                       \
+            if (colour) {                                                                                   \
+                _Pragma("omp barrier")                                                                      \
+            }                                                                                               \
+            const long mine = colour_particles(g, ncy, colour);                                             \
+            const int m0 = colour_row_at(g, ncy, colour, mine * t / nt);                                    \
+            const int m1 = colour_row_at(g, ncy, colour, mine * (t + 1) / nt);                              \
+            for (int m = m0; m < m1; m++) {                                                                 \
+                const int cy = colour + (R + 1) * m;                                                        \
+                if (cy >= ncy) break;                                                                       \
+                const int *start = g->cell_start + cy * ncx, off = cy * pad;                                \
+                const int rows = cy + R < ncy ? R : ncy - 1 - cy;                                           \
+                for (int cx = 0; cx < ncx; cx++) {                                                          \
+                    const int cb = start[cx], ce = start[cx + 1];                                           \
+                    if (cb == ce || g->index[cb] >= nf) continue; /* empty, or wall particles only */       \
+                    int rb[SPH_ROW_SPLIT + 1], re[SPH_ROW_SPLIT + 1];                                       \
+                    re[0] = start[cx + S < ncx ? cx + S + 1 : ncx] + off;                                   \
+                    for (int s = cb; s < ce && g->index[s] < nf; s++) {                                     \
+                        const int ps = s + off; /* its packed entry */                                      \
+                        const double xs = pk->x[ps], ys = pk->y[ps];                                        \
+                        int nrun = 1;                                                                       \
+                        rb[0] = ps + 1;                                                                     \
+                        for (int r = 1; r <= rows; r++) {                                                   \
+                            const double dy = ylo + (cy + r) * cell_y - ys - margin_y;                      \
+                            if (dy >= two_h) break;                                                         \
+                            const double half = (dy > 0.0 ? sqrt(k.h2x4 - dy * dy) : two_h) + margin_x;     \
+                            const int *row = start + r * ncx, roff = off + r * pad;                         \
+                            rb[nrun] = row[sph_grid_coord(g, 0, xs - half)] + roff;                         \
+                            re[nrun] = row[sph_grid_coord(g, 0, xs + half) + 1] + roff;                     \
+                            nrun++;                                                                         \
+                        }                                                                                   \
+                        fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, diff, hgx, hgy, mass, &visc_max,  \
+                                         &pairs);                                                           \
                     }                                                                                       \
-                    fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, diff, hgx, hgy, mass, &visc_max, &pairs); \
                 }                                                                                           \
             }                                                                                               \
         }                                                                                                   \

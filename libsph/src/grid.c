@@ -18,7 +18,7 @@ void sph_grid_free(sph_grid *g)
 
 sph_status sph_grid_build(sph_grid *g, int dim, const double *const pos[SPH_MAX_DIM], int n,
                           const double lo[SPH_MAX_DIM], const double hi[SPH_MAX_DIM],
-                          const double cell[SPH_MAX_DIM])
+                          const double cell[SPH_MAX_DIM], int threads)
 {
     double cells = 1.0;
     for (int d = 0; d < dim; d++) {
@@ -65,12 +65,15 @@ sph_status sph_grid_build(sph_grid *g, int dim, const double *const pos[SPH_MAX_
         g->capacity = n;
     }
     memset(g->cell_start, 0, ((size_t)total + 1) * sizeof(int));
-    for (int i = 0; i < n; i++) {
-        int c = 0;
-        for (int d = dim - 1; d >= 0; d--) c = c * g->ncell[d] + sph_grid_coord(g, d, pos[d][i]);
-        g->cell_of[i] = c;
-        g->cell_start[c + 1]++;
+    /* c = (z nc_y + y) nc_x + x, one axis a pass (each pass vectorises) */
+    int *cell_of = g->cell_of;
+    for (int d = dim - 1; d >= 0; d--) {
+        const double *x = pos[d];
+        const int first = d == dim - 1, nc = g->ncell[d];
+#pragma omp parallel for simd schedule(static) num_threads(threads)
+        for (int i = 0; i < n; i++) cell_of[i] = (first ? 0 : cell_of[i] * nc) + sph_grid_coord(g, d, x[i]);
     }
+    for (int i = 0; i < n; i++) g->cell_start[g->cell_of[i] + 1]++;
     for (int c = 0; c < total; c++) g->cell_start[c + 1] += g->cell_start[c];
     /* scatter in ascending particle order (stable within a cell), using
      * cell_start[c] as the cursor of cell c; it then holds the end of c,

@@ -148,6 +148,17 @@ sph_status sph_world_add_particles(sph_world *w, int count);
 /* Is particle i behind the walls? Sets the wall and the (negative) distance. */
 int sph_outside_walls(const sph_world *w, int i, int *wall, double *dist);
 int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, double *dist);
+/* In front of every wall's line: then in front of the walls (the common case,
+ * inline; sph_point_behind_walls decides the others). */
+static inline int sph_front_of_all_walls(const sph_world *w, double x, double y)
+{
+    int front = 1;
+    for (int k = 0; k < w->n_walls; k++) {
+        const sph_wall_segment *s = &w->walls[k];
+        front &= (x - s->a[0]) * s->normal[0] + (y - s->a[1]) * s->normal[1] > 0.0;
+    }
+    return front;
+}
 
 /* wall_particles.c: the wall particles of the particle methods. */
 typedef struct sph_wall_particles {
@@ -167,15 +178,16 @@ void sph_wall_particles_free(sph_wall_particles *wp);
 /* grid.c */
 sph_status sph_grid_build(sph_grid *g, int dim, const double *const pos[SPH_MAX_DIM], int n,
                           const double lo[SPH_MAX_DIM], const double hi[SPH_MAX_DIM],
-                          const double cell[SPH_MAX_DIM]);
+                          const double cell[SPH_MAX_DIM], int threads);
 void sph_grid_free(sph_grid *g);
 /* Cell coordinate along axis d, clamped into the grid (clamping keeps the
  * neighbourhood exact: it never moves two points further apart). */
 static inline int sph_grid_coord(const sph_grid *g, int d, double x)
 {
     double f = (x - g->lo[d]) * g->inv_cell[d];
-    if (!(f >= 0.0)) return 0;  /* also NaN */
-    if (f >= (double)(g->ncell[d] - 1)) return g->ncell[d] - 1;
+    const double last = (double)(g->ncell[d] - 1);
+    f = f >= 0.0 ? f : 0.0; /* also NaN; branch-free, so the grid's loop vectorises */
+    f = f < last ? f : last;
     return (int)f;
 }
 

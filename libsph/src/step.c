@@ -58,7 +58,7 @@ sph_status sph_compute_rates(sph_world *w)
     for (int d = 0; d < dim; d++) {
         const double *x = w->pos[d];
         double a = INFINITY, b = -INFINITY;
-#pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(min : a) reduction(max : b)
+#pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : a) reduction(max : b)
         for (int i = 0; i < n; i++) {
             a = x[i] < a ? x[i] : a;
             b = x[i] > b ? x[i] : b;
@@ -72,7 +72,7 @@ sph_status sph_compute_rates(sph_world *w)
     }
     double cell[SPH_MAX_DIM];
     sph_cell_size(w->h, cell);
-    if (sph_grid_build(&w->grid, dim, (const double *const *)w->pos, n, lo, hi, cell))
+    if (sph_grid_build(&w->grid, dim, (const double *const *)w->pos, n, lo, hi, cell, w->n_threads))
         return sph_fail(w, SPH_ERR_NOMEM, "out of memory for the cell list");
     /* the Shepard filter every N steps (SPHysics), on the state the step starts from */
     if (w->shepard_every > 0 && w->step > 0 && w->step % w->shepard_every == 0 && !w->in_substep)
@@ -159,19 +159,42 @@ static sph_status choose_dt(sph_world *w, double *dt_out)
  * crossed a wall stops the run. */
 static sph_status check_state(sph_world *w, double t_new)
 {
-    const int nf = w->n_fluid, dim = w->dim;
+    const int nf = w->n_fluid;
+    const double c2 = w->c * w->c, rho0 = w->rho0, *x = w->pos[0], *y = w->pos[1];
+    /* the quick test: sane (finite, inside the domain) and in front of every
+     * wall's line; the first particle that fails it is a suspect. One
+     * vectorised pass for sanity and one a wall. */
     int bad = nf;
+    const double *rho = w->rho;
+#pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
+    for (int i = 0; i < nf; i++) bad = !(isfinite(c2 * (rho[i] - rho0)) & (rho[i] > 0.0)) && i < bad ? i : bad;
+    for (int d = 0; d < w->dim; d++) {
+        const double *xd = w->pos[d], *vd = w->vel[d], lo = w->domain_lo[d], hi = w->domain_hi[d];
+#pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
+        for (int i = 0; i < nf; i++)
+            bad = !(isfinite(vd[i]) & (xd[i] >= lo) & (xd[i] <= hi)) && i < bad ? i : bad; /* NaN x fails */
+    }
+    for (int k = 0; k < w->n_walls; k++) {
+        const double ax = w->walls[k].a[0], ay = w->walls[k].a[1];
+        const double nx = w->walls[k].normal[0], ny = w->walls[k].normal[1];
+#pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
+        for (int i = 0; i < nf; i++) bad = !((x[i] - ax) * nx + (y[i] - ay) * ny > 0.0) && i < bad ? i : bad;
+    }
+    if (bad == nf) return SPH_OK;
+    /* from the first suspect on, the exact test: behind a wall's line is not
+     * yet behind the walls (an obstacle's far side, a corner) */
+    const int first = bad;
+    bad = nf;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(min : bad)
-    for (int i = 0; i < nf; i++) {
+    for (int i = first; i < nf; i++) {
         /* rho finite can still give p = c^2 (rho - rho0) = inf (Eq. 7) */
-        int ok = isfinite(w->c * w->c * (w->rho[i] - w->rho0)) && w->rho[i] > 0.0;
-        for (int d = 0; d < dim; d++) {
+        int ok = isfinite(c2 * (w->rho[i] - rho0)) && w->rho[i] > 0.0, k;
+        for (int d = 0; d < w->dim; d++) {
             const double xd = w->pos[d][i];
             ok = ok && isfinite(xd) && isfinite(w->vel[d][i]) && xd >= w->domain_lo[d] && xd <= w->domain_hi[d];
         }
-        int k;
         double l;
-        if (ok && w->n_walls > 0 && sph_outside_walls(w, i, &k, &l)) ok = 0;
+        if (ok && !sph_front_of_all_walls(w, x[i], y[i]) && sph_outside_walls(w, i, &k, &l)) ok = 0;
         if (!ok && i < bad) bad = i;
     }
     if (bad == nf) return SPH_OK;

@@ -108,9 +108,30 @@ static void add_rates(sph_world *w)
     const double *rho = w->rho, *p = w->p;
     double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho;
     double visc_max = w->rates.visc_max;
+    /* Which particles are near a wall's line (0 < l < 2h): one vectorised pass
+     * a wall, the count in w->scratch, so that the loop below skips the rest
+     * (most of the fluid) at the cost of a load. */
+    double *near = w->scratch;
+#pragma omp parallel num_threads(w->n_threads)
+    {
+#pragma omp for simd schedule(static)
+        for (int i = 0; i < nf; i++) near[i] = 0.0;
+        for (int k = 0; k < nw; k++) {
+            const double nx = walls[k].normal[0], ny = walls[k].normal[1], ax0 = walls[k].a[0], ay0 = walls[k].a[1];
+#pragma omp for simd schedule(static)
+            for (int i = 0; i < nf; i++) {
+                const double l = (x[i] - ax0) * nx + (y[i] - ay0) * ny;
+                near[i] += (l > 0.0) & (l < 2.0 * h) ? 1.0 : 0.0;
+            }
+        }
+    }
 
 #pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : visc_max)
     for (int i = 0; i < nf; i++) {
+        if (near[i] == 0.0) {
+            dgamma[i] = 0.0;
+            continue;
+        }
         double sax = 0.0, say = 0.0, sdr = 0.0, sdg = 0.0;
         for (int k = 0; k < nw; k++) {
             const sph_wall_segment *s = &walls[k];

@@ -255,7 +255,7 @@ void test_hardening_grid_cells_capped(void)
     sph_cell_size(h, cell);
     sph_grid g;
     memset(&g, 0, sizeof g);
-    REQUIRE(sph_grid_build(&g, 2, pos, 3, lo, hi, cell) == SPH_OK, "grid build");
+    REQUIRE(sph_grid_build(&g, 2, pos, 3, lo, hi, cell, 1) == SPH_OK, "grid build");
     CHECK(g.total_cells <= SPH_GRID_MIN_CAP, "%d cells for 3 particles", g.total_cells);
     CHECK(g.ncell[0] * g.ncell[1] == g.total_cells, "%d x %d != %d", g.ncell[0], g.ncell[1], g.total_cells);
     /* particles 0 and 1 (0.83 h apart) share a row and are at most SPH_CELL_SPLIT cells apart */

@@ -33,7 +33,7 @@ void test_neighbours_brute_force(void)
     memset(&g, 0, sizeof g);
     double cell[SPH_MAX_DIM];
     sph_cell_size(h, cell);
-    REQUIRE(sph_grid_build(&g, 2, pos, N, lo, hi, cell) == SPH_OK, "grid build");
+    REQUIRE(sph_grid_build(&g, 2, pos, N, lo, hi, cell, 2) == SPH_OK, "grid build");
     long found = 0, brute = 0, missing = 0;
     for (int i = 0; i < N; i++) {
         const int cx = g.cell_of[i] % g.ncell[0], cy = g.cell_of[i] / g.ncell[0];
