@@ -254,9 +254,9 @@ static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *
                 const double vdx = vxi - pvx[kk], vdy = vyi - pvy[kk];
                 const double vr = vdx * dx + vdy * dy, rhoj = prh[kk];
                 /* one division serves 1/q, 1/(r^2 + eps^2) and 1/(rho_i + rho_j) */
-                const double r2e = r2s + eps2, rs = rhoi + rhoj;
-                const double inv = 1.0 / (q * r2e * rs);
-                const double inv_q = inv * r2e * rs, inv_r2e = inv * q * rs, inv_rs = inv * q * r2e;
+                const double r2e = r2s + eps2, rs = rhoi + rhoj, r2e_rs = r2e * rs;
+                const double inv = 1.0 / (q * r2e_rs), inv_q = inv * r2e_rs, iq = inv * q;
+                const double inv_r2e = iq * rs, inv_rs = iq * r2e;
                 /* F = W'/r (pair.h, sph_pair_F) */
                 const double fq = q < 1.0 ? -3.0 + 2.25 * q : -0.75 * t * t * inv_q;
                 const double F = in ? fr * fq : 0.0;
@@ -266,9 +266,10 @@ static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *
                     /* Eq. 10 and Eq. 8 (pair.h, sph_pair_momentum) */
                     const double nu_in = eddy * sqrt((vdx * vdx + vdy * vdy) * inv_r2e);
                     nu = in ? nu_in : 0.0;
-                    const double nup = 2.0 * nu * inv_rs;
-                    radial += nup * (1.0 / 3.0) * vr * inv_r2e * mF; /* a multiplication: divisions are the bottleneck */
-                    along = nup * mF;
+                    /* upsilon' = nu / mean density = 2 nu / (rho_i + rho_j); multiplications, not divisions */
+                    const double b = nu * inv_rs * mF;
+                    radial += (2.0 / 3.0) * b * vr * inv_r2e;
+                    along = 2.0 * b;
                 } else if (model == SPH_VISCOSITY_ARTIFICIAL) {
                     const double av = 2.0 * alpha_ch * vr * inv_r2e * inv_rs * mF;
                     radial += vr < 0.0 ? av : 0.0;
@@ -279,7 +280,7 @@ static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *
                 }
                 const double fx = radial * dx + along * vdx, fy = radial * dy + along * vdy;
                 /* Eq. 9 is symmetric in i and j; the density flux of Eq. 16 is antisymmetric */
-                const double cont = mF * vr, flux = diff * (rhoi - rhoj - hgx * dx - hgy * dy) * F, dg = diff * F;
+                const double dg = diff * F, cont = mF * vr, flux = (rhoi - rhoj - hgx * dx - hgy * dy) * dg;
                 sax[l] += fx;
                 say[l] += fy;
                 sdr[l] += cont + flux;

@@ -29,6 +29,7 @@ const char *test_current = "";
     X(diagnostics_known)             \
     X(momentum_free_fluid)           \
     X(fast_loop_matches_reference)   \
+    X(obstacle_check)                \
     X(profile_counts)                \
     X(viscosity_options_run)         \
     X(laminar_shear_decay)           \

@@ -274,6 +274,48 @@ void test_blowup_messages(void)
     test_tank_free(&t);
 }
 
+/* A closed obstacle (a block above the water, normals outward): every fluid
+ * particle is behind the line of one of its faces, so the check's quick test
+ * suspects them all and the exact test must clear them; a particle thrown
+ * into the block must still be caught, by name. */
+void test_obstacle_check(void)
+{
+    test_tank t;
+    test_tank_init(&t, 20, 10, 0.005);
+    sph_wall_segment walls[7];
+    memcpy(walls, t.walls, sizeof t.walls);
+    const double x0 = 0.04, x1 = 0.06, y0 = 0.065, y1 = 0.08;
+    const sph_wall_segment block[4] = {
+        {{x0, y0, 0}, {x1, y0, 0}, {0, -1, 0}, {0, 0, 0}, 0.01}, /* bottom, wall 3 */
+        {{x1, y0, 0}, {x1, y1, 0}, {1, 0, 0}, {0, 0, 0}, 0.01},
+        {{x0, y1, 0}, {x1, y1, 0}, {0, 1, 0}, {0, 0, 0}, 0.01},
+        {{x0, y0, 0}, {x0, y1, 0}, {-1, 0, 0}, {0, 0, 0}, 0.01},
+    };
+    memcpy(walls + 3, block, sizeof block);
+    t.def.walls = walls;
+    t.def.n_walls = 7;
+    sph_world *w = test_create(&t.def);
+    if (w) {
+        const sph_status st = sph_world_advance(w, 1.0, 30);
+        CHECK(st == SPH_OK, "30 steps beside an obstacle: %s", sph_world_message(w));
+    }
+    sph_world_destroy(w);
+    /* particle 190 (x = 0.0525, the top row) thrown up at 500 m/s */
+    double *vel = calloc(2 * (size_t)t.def.n_particles, sizeof(double));
+    vel[2 * 190 + 1] = 500.0;
+    t.def.vel = vel;
+    w = test_create(&t.def);
+    if (w) {
+        const sph_status st = sph_world_advance(w, 1.0, 2000);
+        const char *m = sph_world_message(w);
+        MEASURED("thrown into the block: %s", m);
+        CHECK(st == SPH_ERR_BLOWUP && strstr(m, "particle 190 crossed wall 3"), "status %d: %s", (int)st, m);
+    }
+    sph_world_destroy(w);
+    free(vel);
+    test_tank_free(&t);
+}
+
 /* Diagnostics on a state whose answer is known. */
 void test_diagnostics_known(void)
 {
