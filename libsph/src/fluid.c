@@ -167,6 +167,7 @@ void sph_packed_free(sph_packed *pk)
     double **a[] = {&pk->x, &pk->y, &pk->vx, &pk->vy, &pk->rho, &pk->pr, &pk->fluid,
                     &pk->ax, &pk->ay, &pk->dr, &pk->dd};
     for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) free(*a[k]);
+    free(pk->row_fluid);
     memset(pk, 0, sizeof *pk);
 }
 
@@ -186,8 +187,18 @@ sph_status sph_pack(sph_world *w)
     const double need_d = (double)w->n + (double)rows * pad;
     if (need_d > INT_MAX) return SPH_ERR_NOMEM;
     const int need = (int)need_d;
+    if (rows > pk->row_capacity) {
+        int *rf = realloc(pk->row_fluid, (size_t)rows * sizeof(int));
+        if (!rf) return SPH_ERR_NOMEM;
+        pk->row_fluid = rf;
+        pk->row_capacity = rows;
+    }
     if (need > pk->capacity) {
+        int *rf = pk->row_fluid, rc = pk->row_capacity;
+        pk->row_fluid = NULL; /* kept across the reallocation of the columns */
         sph_packed_free(pk);
+        pk->row_fluid = rf;
+        pk->row_capacity = rc;
         double **a[] = {&pk->x, &pk->y, &pk->vx, &pk->vy, &pk->rho, &pk->pr, &pk->fluid,
                         &pk->ax, &pk->ay, &pk->dr, &pk->dd};
         for (size_t k = 0; k < sizeof a / sizeof a[0]; k++)
@@ -203,8 +214,10 @@ sph_status sph_pack(sph_world *w)
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
     for (int r = 0; r < rows; r++) {
         const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
+        int fluid = 0;
         for (int k = kb; k < ke; k++) {
             const int j = idx[k], q = k + off;
+            fluid += j < nf;
             const double rho = w->rho[j];
             pk->x[q] = w->pos[0][j];
             pk->y[q] = w->pos[1][j];
@@ -215,6 +228,7 @@ sph_status sph_pack(sph_world *w)
             pk->fluid[q] = j < nf ? 1.0 : 0.0;
         }
         for (int q = ke + off; q < ke + off + pad; q++) pack_padding(pk, q);
+        pk->row_fluid[r] = fluid;
     }
     return SPH_OK;
 }
@@ -311,28 +325,25 @@ static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *
     *pairs_out += 2 * tpairs; /* ordered pairs, as the reference loop counts them */
 }
 
-/* The particles in the rows of one colour: cy = colour + (SPH_ROW_SPLIT + 1) m. */
-static long colour_particles(const sph_grid *g, int ncy, int colour)
+/* The fluid particles in the rows of one colour: cy = colour + (SPH_ROW_SPLIT + 1) m. */
+static long colour_fluid(const sph_packed *pk, int colour)
 {
-    const int ncx = g->ncell[0];
     long n = 0;
-    for (int cy = colour; cy < ncy; cy += SPH_ROW_SPLIT + 1) n += g->cell_start[(cy + 1) * ncx] - g->cell_start[cy * ncx];
+    for (int cy = colour; cy < pk->rows; cy += SPH_ROW_SPLIT + 1) n += pk->row_fluid[cy];
     return n;
 }
 
-/* Rows of one colour: cy = colour + (SPH_ROW_SPLIT + 1) m. The first m at
- * which the particles in the colour's rows before it reach `target` (the
- * colour's row count if none). */
-static int colour_row_at(const sph_grid *g, int ncy, int colour, long target)
+/* The first m at which the fluid particles in the colour's rows before it
+ * reach `target` (one past the colour's last row if they never do). */
+static int colour_row_at(const sph_packed *pk, int colour, long target)
 {
-    const int ncx = g->ncell[0], step = SPH_ROW_SPLIT + 1;
     long before = 0;
     int m = 0;
-    for (int cy = colour; cy < ncy; cy += step, m++) {
+    for (int cy = colour; cy < pk->rows; cy += SPH_ROW_SPLIT + 1, m++) {
         if (before >= target) return m;
-        before += g->cell_start[(cy + 1) * ncx] - g->cell_start[cy * ncx];
+        before += pk->row_fluid[cy];
     }
-    return before >= target ? m : m + 1; /* m + 1: past the end, for a target that is never reached */
+    return before >= target ? m : m + 1;
 }
 
 /* Each fluid particle with the later entries of its own row of cells up to
@@ -345,8 +356,9 @@ static int colour_row_at(const sph_grid *g, int ncy, int colour, long target)
  * colour in parallel without races; every particle then receives its sums in
  * an order fixed by the grid, whatever the number of threads. Each thread
  * takes one block of consecutive rows of a colour, the blocks holding equal
- * numbers of particles: a thread's rows, and the packed entries they write,
- * lie together (in its core's cache) rather than every other row. */
+ * numbers of fluid particles (wall particles cost the loop nothing): a
+ * thread's rows, and the packed entries they write, lie together (in its
+ * core's cache) rather than every other row. */
 #define ROW_LOOP(MODEL)                                                                                       \
     _Pragma("omp parallel num_threads(w->n_threads) reduction(max : visc_max) reduction(+ : pairs)")        \
     {                                                                                                       \
@@ -355,9 +367,9 @@ static int colour_row_at(const sph_grid *g, int ncy, int colour, long target)
             if (colour) {                                                                                   \
                 _Pragma("omp barrier")                                                                      \
             }                                                                                               \
-            const long mine = colour_particles(g, ncy, colour);                                             \
-            const int m0 = colour_row_at(g, ncy, colour, mine * t / nt);                                    \
-            const int m1 = colour_row_at(g, ncy, colour, mine * (t + 1) / nt);                              \
+            const long fluid = colour_fluid(pk, colour);                                                    \
+            const int m0 = colour_row_at(pk, colour, fluid * t / nt);                                       \
+            const int m1 = colour_row_at(pk, colour, fluid * (t + 1) / nt);                                 \
             for (int m = m0; m < m1; m++) {                                                                 \
                 const int cy = colour + (R + 1) * m;                                                        \
                 if (cy >= ncy) break;                                                                       \

@@ -1,5 +1,5 @@
 /* Cell list for the neighbour search: a counting sort of the particles by
- * cell, O(N) per build. Within a cell the particles keep ascending index
+ * cell, O(N + cells) per build. Within a cell the particles keep ascending index
  * order, so every loop over neighbours visits them in the same order
  * whatever the number of threads. */
 #include <math.h>
@@ -73,13 +73,12 @@ sph_status sph_grid_build(sph_grid *g, int dim, const double *const pos[SPH_MAX_
 #pragma omp parallel for simd schedule(static) num_threads(threads)
         for (int i = 0; i < n; i++) cell_of[i] = (first ? 0 : cell_of[i] * nc) + sph_grid_coord(g, d, x[i]);
     }
-    for (int i = 0; i < n; i++) g->cell_start[g->cell_of[i] + 1]++;
-    for (int c = 0; c < total; c++) g->cell_start[c + 1] += g->cell_start[c];
-    /* scatter in ascending particle order (stable within a cell), using
-     * cell_start[c] as the cursor of cell c; it then holds the end of c,
-     * and one shift turns the ends back into starts */
-    for (int i = 0; i < n; i++) g->index[g->cell_start[g->cell_of[i]]++] = i;
-    for (int c = total; c > 0; c--) g->cell_start[c] = g->cell_start[c - 1];
-    g->cell_start[0] = 0;
+    int *start = g->cell_start;
+    for (int i = 0; i < n; i++) start[cell_of[i]]++;
+    for (int c = 1; c < total; c++) start[c] += start[c - 1]; /* now the end of each cell */
+    /* scatter from the last particle down, each cell's cursor at its end:
+     * ascending particle order within a cell, and the cursors stop at the starts */
+    for (int i = n - 1; i >= 0; i--) g->index[--start[cell_of[i]]] = i;
+    start[total] = n;
     return SPH_OK;
 }

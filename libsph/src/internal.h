@@ -47,6 +47,7 @@ typedef struct sph_packed {
     int capacity;
     int rows;                           /* rows of cells; row r starts at cell_start[r ncx] + r pad */
     int pad;                            /* far-away entries after each row */
+    int *row_fluid, row_capacity;       /* fluid particles in each row: the threads' share of the work */
     double *x, *y, *vx, *vy, *rho, *pr; /* pr = P / rho^2 */
     double *fluid;                      /* 1 for a fluid particle, 0 for a wall particle */
     double *ax, *ay, *dr, *dd;          /* the fluid loop's sums, in the same order */
