@@ -183,7 +183,7 @@ sph_status sph_pack(sph_world *w)
 {
     sph_packed *pk = &w->packed;
     const sph_grid *g = &w->grid;
-    const int nf = w->n_fluid, ncx = g->ncell[0], rows = g->total_cells / ncx, pad = SPH_VEC - 1;
+    const int nf = w->n_fluid, ncx = g->ncell[0], rows = g->total_cells / ncx, pad = SPH_ROW_PAD;
     const double need_d = (double)w->n + (double)rows * pad;
     if (need_d > INT_MAX) return SPH_ERR_NOMEM;
     const int need = (int)need_d;
@@ -209,7 +209,6 @@ sph_status sph_pack(sph_world *w)
         pk->capacity = need;
     }
     pk->rows = rows;
-    pk->pad = pad;
     const int *idx = g->index;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
     for (int r = 0; r < rows; r++) {
@@ -416,7 +415,7 @@ void sph_fluid_rates(sph_world *w)
     const double mass = w->mass[0]; /* every fluid particle has rho0 d0^2 */
     const sph_grid *g = &w->grid;
     const sph_packed *pk = &w->packed;
-    const int ncx = g->ncell[0], ncy = pk->rows, pad = pk->pad;
+    const int ncx = g->ncell[0], ncy = pk->rows, pad = SPH_ROW_PAD;
     /* the rows' edges are at ylo + row * cell_y; the margins (a millionth of a
      * cell) cover the rounding of the grid's coordinates */
     const double cell_x = 1.0 / g->inv_cell[0], cell_y = 1.0 / g->inv_cell[1], ylo = g->lo[1];

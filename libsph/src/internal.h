@@ -43,10 +43,10 @@ static inline void sph_cell_size(double h, double cell[3])
  * the same order. Each row is followed by SPH_VEC - 1 far-away entries, so a
  * run rounded up to whole vectors stays inside its own row (fluid.c). */
 #define SPH_VEC 4
+#define SPH_ROW_PAD (SPH_VEC - 1)
 typedef struct sph_packed {
     int capacity;
-    int rows;                           /* rows of cells; row r starts at cell_start[r ncx] + r pad */
-    int pad;                            /* far-away entries after each row */
+    int rows;                           /* rows of cells; row r starts at cell_start[r ncx] + r SPH_ROW_PAD */
     int *row_fluid, row_capacity;       /* fluid particles in each row: the threads' share of the work */
     double *x, *y, *vx, *vy, *rho, *pr; /* pr = P / rho^2 */
     double *fluid;                      /* 1 for a fluid particle, 0 for a wall particle */
@@ -149,17 +149,6 @@ sph_status sph_world_add_particles(sph_world *w, int count);
 /* Is particle i behind the walls? Sets the wall and the (negative) distance. */
 int sph_outside_walls(const sph_world *w, int i, int *wall, double *dist);
 int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, double *dist);
-/* In front of every wall's line: then in front of the walls (the common case,
- * inline; sph_point_behind_walls decides the others). */
-static inline int sph_front_of_all_walls(const sph_world *w, double x, double y)
-{
-    int front = 1;
-    for (int k = 0; k < w->n_walls; k++) {
-        const sph_wall_segment *s = &w->walls[k];
-        front &= (x - s->a[0]) * s->normal[0] + (y - s->a[1]) * s->normal[1] > 0.0;
-    }
-    return front;
-}
 
 /* wall_particles.c: the wall particles of the particle methods. */
 typedef struct sph_wall_particles {

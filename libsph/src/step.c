@@ -172,7 +172,7 @@ static sph_status check_state(sph_world *w, double t_new)
         const double *xd = w->pos[d], *vd = w->vel[d], lo = w->domain_lo[d], hi = w->domain_hi[d];
 #pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
         for (int i = 0; i < nf; i++)
-            bad = !(isfinite(vd[i]) & (xd[i] >= lo) & (xd[i] <= hi)) && i < bad ? i : bad; /* NaN x fails */
+            bad = !(isfinite(xd[i]) & isfinite(vd[i]) & (xd[i] >= lo) & (xd[i] <= hi)) && i < bad ? i : bad;
     }
     for (int k = 0; k < w->n_walls; k++) {
         const double ax = w->walls[k].a[0], ay = w->walls[k].a[1];
@@ -194,7 +194,7 @@ static sph_status check_state(sph_world *w, double t_new)
             ok = ok && isfinite(xd) && isfinite(w->vel[d][i]) && xd >= w->domain_lo[d] && xd <= w->domain_hi[d];
         }
         double l;
-        if (ok && !sph_front_of_all_walls(w, x[i], y[i]) && sph_outside_walls(w, i, &k, &l)) ok = 0;
+        if (ok && sph_outside_walls(w, i, &k, &l)) ok = 0;
         if (!ok && i < bad) bad = i;
     }
     if (bad == nf) return SPH_OK;

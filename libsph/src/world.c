@@ -308,7 +308,13 @@ static void wall_coords(const sph_wall_segment *s, double x, double y, double *l
  * at corners, where the nearest point is a shared end point. */
 int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, double *dist)
 {
-    if (sph_front_of_all_walls(w, x, y)) return 0; /* in front of the nearest one too */
+    /* in front of every wall's line: in front of the nearest one too */
+    int front_of_all = 1;
+    for (int k = 0; k < w->n_walls && front_of_all; k++) {
+        const sph_wall_segment *s = &w->walls[k];
+        front_of_all = (x - s->a[0]) * s->normal[0] + (y - s->a[1]) * s->normal[1] > 0.0;
+    }
+    if (front_of_all) return 0;
     double best = INFINITY;
     int behind_all = 0, k_best = -1;
     double l_best = 0.0;
