@@ -30,6 +30,11 @@
 #define MAX_WALL_PARTICLES 2000.0
 #define MAX_CELLS 1048576.0
 
+/* A slot of the tables below that sets a parameter of the wall method instead
+ * (sph_world_def.wall_params): one of the method's, by name, or an unknown name. */
+#define WALL_PARAM ((size_t)-1)
+#define MAX_WALL_PARAMS 8
+
 /* The double fields of the def that the fuzzer may overwrite. */
 static const size_t double_fields[] = {
     offsetof(sph_world_def, d0),          offsetof(sph_world_def, h_over_d0),
@@ -43,9 +48,7 @@ static const size_t double_fields[] = {
     offsetof(sph_world_def, visc_cfl),    offsetof(sph_world_def, dt_fixed),
     offsetof(sph_world_def, dt_min),      offsetof(sph_world_def, domain_lo[0]),
     offsetof(sph_world_def, domain_lo[1]), offsetof(sph_world_def, domain_hi[0]),
-    offsetof(sph_world_def, domain_hi[1]), offsetof(sph_world_def, wall_eps),
-    offsetof(sph_world_def, repulsive_spacing), offsetof(sph_world_def, repulsive_coef),
-    offsetof(sph_world_def, dynamic_spacing),
+    offsetof(sph_world_def, domain_hi[1]), WALL_PARAM, WALL_PARAM, WALL_PARAM, WALL_PARAM,
 };
 /* The int (and enum) fields. */
 static const size_t int_fields[] = {
@@ -53,8 +56,7 @@ static const size_t int_fields[] = {
     offsetof(sph_world_def, shepard_every),  offsetof(sph_world_def, diffusion_hydrostatic),
     offsetof(sph_world_def, integrator),     offsetof(sph_world_def, verlet_euler_every),
     offsetof(sph_world_def, verlet_dufort_frankel), offsetof(sph_world_def, n_threads),
-    offsetof(sph_world_def, wall_pressure),  offsetof(sph_world_def, wall_renormalise),
-    offsetof(sph_world_def, dynamic_layers), offsetof(sph_world_def, cookie),
+    WALL_PARAM, WALL_PARAM, WALL_PARAM, offsetof(sph_world_def, cookie),
 };
 #define COUNT(a) ((int)(sizeof(a) / sizeof((a)[0])))
 
@@ -67,22 +69,33 @@ static int fuzz_int(fuzz_input *in)
     return extreme[tag % 6];
 }
 
-/* An upper bound of the wall particles the particle methods would place
- * (mirrors sph_wall_particles_place: rows of len/spacing plus the overruns). */
+/* The value the world will use for its wall method's parameter `name`, or
+ * `fallback` when the method has no such parameter (the last one given wins
+ * here; the library refuses a repeated name). */
+static double wall_param(const sph_world_def *d, const char *name, double fallback)
+{
+    int m = -1;
+    for (int i = 0; i < sph_wall_method_count() && d->wall_method; i++)
+        if (strcmp(sph_wall_method_name(i), d->wall_method) == 0) m = i;
+    if (m < 0) return fallback;
+    double v = fallback;
+    for (int k = 0; k < sph_wall_method_param_count(m); k++)
+        if (strcmp(sph_wall_method_param(m, k)->name, name) == 0) v = sph_wall_method_param(m, k)->default_value;
+    for (int j = 0; j < d->n_wall_params; j++)
+        if (strcmp(d->wall_params[j].name, name) == 0) v = d->wall_params[j].value;
+    return v;
+}
+
+/* An upper bound of the wall particles a particle method would place
+ * (mirrors sph_wall_particles_place: rows of len/spacing plus the overruns).
+ * Any method with a parameter "spacing" (in d0) places particles, in
+ * "layers" rows (default 1). */
 static double wall_particle_bound(const sph_world_def *d)
 {
-    double sp, layers, overrun;
-    if (d->wall_method && strcmp(d->wall_method, "repulsive") == 0) {
-        sp = d->repulsive_spacing * d->d0;
-        layers = 1;
-        overrun = sp;
-    } else if (d->wall_method && strcmp(d->wall_method, "dynamic") == 0) {
-        sp = d->dynamic_spacing * d->d0;
-        layers = d->dynamic_layers;
-        overrun = layers * 0.5 * d->d0;
-    } else {
-        return 0.0;
-    }
+    const double spacing = wall_param(d, "spacing", NAN);
+    if (isnan(spacing)) return 0.0;
+    const double sp = spacing * d->d0, layers = wall_param(d, "layers", 1.0);
+    const double overrun = fmax(sp, layers * 0.5 * d->d0);
     double total = 0.0;
     for (int k = 0; k < d->n_walls; k++) {
         const sph_wall_segment *s = &d->walls[k];
@@ -220,16 +233,29 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     d.rho = fuzz_u8(&in) & 1 ? rho : NULL;
     if (fuzz_u8(&in) == 7) d.n_particles = fuzz_int(&in) % (MAX_FLUID + 1); /* a count that lies, within the arrays */
 
-    /* any field of the def, overwritten */
+    /* any field of the def, or a wall parameter, overwritten */
+    sph_param_value wall_params[MAX_WALL_PARAMS];
+    d.wall_params = wall_params;
     const int overrides = fuzz_below(&in, 12);
     for (int e = 0; e < overrides; e++) {
-        if (fuzz_u8(&in) & 1) {
-            const double v = fuzz_double(&in);
-            memcpy((char *)&d + double_fields[fuzz_below(&in, COUNT(double_fields))], &v, sizeof v);
-        } else {
-            const int v = fuzz_int(&in);
-            memcpy((char *)&d + int_fields[fuzz_below(&in, COUNT(int_fields))], &v, sizeof v);
+        const int real = fuzz_u8(&in) & 1;
+        const double v = real ? fuzz_double(&in) : fuzz_int(&in);
+        const size_t at = real ? double_fields[fuzz_below(&in, COUNT(double_fields))]
+                               : int_fields[fuzz_below(&in, COUNT(int_fields))];
+        if (at != WALL_PARAM) {
+            const int iv = (int)v; /* an int from fuzz_int: exact */
+            memcpy((char *)&d + at, real ? (const void *)&v : (const void *)&iv, real ? sizeof v : sizeof iv);
+            continue;
         }
+        if (d.n_wall_params == MAX_WALL_PARAMS) continue;
+        const char *method = d.wall_method ? d.wall_method : "";
+        int mi = -1;
+        for (int i = 0; i < sph_wall_method_count(); i++)
+            if (strcmp(sph_wall_method_name(i), method) == 0) mi = i;
+        const int np = mi >= 0 ? sph_wall_method_param_count(mi) : 0, k = fuzz_below(&in, np + 1);
+        wall_params[d.n_wall_params].name = k < np ? sph_wall_method_param(mi, k)->name : "bogus";
+        wall_params[d.n_wall_params].value = v;
+        d.n_wall_params++;
     }
     if (d.n_threads > 4 && d.n_threads <= 1024) d.n_threads = 4; /* cheap; refusal above 1024 is still fuzzed */
 

@@ -10,6 +10,10 @@ Layout of a case file::
     d0 = 0.001143                      # lattice spacing [m]
     [solver]                           # sph_world_def fields, same names and units;
     wall_method = "nondiscrete"        #   a missing key means the library's default
+    [solver.repulsive]                 # a wall method's own parameters, as the library
+    spacing = 0.5                      #   lists them (`sphwall methods --params`); a case
+                                       #   may carry tables for several methods, the one
+                                       #   of wall_method is used
     [[walls]]                          # one table per straight wall segment
     a = [0.0, 0.0]
     b = [0.9, 0.0]
@@ -26,6 +30,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 import math
 import numbers
 import re
@@ -41,7 +46,6 @@ from ._sph import ffi, lib
 
 # Names used in case files for the library's enums.
 INTEGRATORS = ("verlet", "predictor-corrector")
-WALL_PRESSURES = ("joukowsky", "joukowsky-hl")
 VISCOSITIES = ("eddy", "artificial", "laminar", "laminar-sps")  # order of sph_viscosity
 
 # Martin & Moyce (1952) column width a = 2.25 in, and the paper's 50 particles across it.
@@ -55,6 +59,76 @@ MAX_PARTICLES = 2**31 - 1 - 2**24
 def wall_method_names() -> list[str]:
     """The wall methods the library knows, in its order (sph_wall_method_name)."""
     return [ffi.string(lib.sph_wall_method_name(i)).decode() for i in range(lib.sph_wall_method_count())]
+
+
+class WallParam(NamedTuple):
+    """A wall method's parameter as the library describes it (sph_param_info),
+    values in case-file form: a float, an int, a bool (flag) or a name (choice)."""
+
+    method: str
+    name: str
+    kind: str  # "real", "int", "flag" or "choice"
+    default: Any
+    min: float
+    max: float
+    min_exclusive: bool
+    unit: str
+    choices: tuple[str, ...]
+    doc: str
+
+    def check(self, field_name: str, value: Any) -> Any:
+        """The value in case-file form; ValueError naming the field if it is not allowed."""
+        if self.kind == "flag":
+            return _flag_check(field_name, value)
+        if self.kind == "choice":
+            return _choice(field_name, value, self.choices)
+        v = _real(field_name, value)
+        if self.kind == "int":
+            v = _integer(field_name, value, math.ceil(self.min))
+        unit = f" {self.unit}" if self.unit else ""
+        if v < self.min or (self.min_exclusive and v == self.min):
+            _fail(field_name, value, f"must be {'>' if self.min_exclusive else '>='} {self.min:g}{unit}")
+        if v > self.max:
+            _fail(field_name, value, f"must be <= {self.max:g}{unit}")
+        return v
+
+    def to_library(self, value: Any) -> float:
+        """The case-file value as the double sph_param_value carries."""
+        if self.kind == "choice":  # an unknown name goes as NaN: the library refuses it with its message
+            return float(self.choices.index(value)) if value in self.choices else math.nan
+        return float(value)
+
+    def from_library(self, value: float) -> Any:
+        return {"real": float, "int": int, "flag": bool}.get(self.kind, lambda v: self.choices[int(v)])(value)
+
+
+_PARAM_KINDS = {lib.SPH_PARAM_REAL: "real", lib.SPH_PARAM_INT: "int", lib.SPH_PARAM_FLAG: "flag",
+                lib.SPH_PARAM_CHOICE: "choice"}
+
+
+@functools.cache
+def wall_method_params() -> dict[str, tuple[WallParam, ...]]:
+    """Every wall method's parameters, as the library lists them (sph_wall_method_param)."""
+    out = {}
+    for i, method in enumerate(wall_method_names()):
+        params = []
+        for k in range(lib.sph_wall_method_param_count(i)):
+            p = lib.sph_wall_method_param(i, k)
+            text = lambda s: ffi.string(s).decode()
+            choices = tuple(text(p.choices).split("|")) if text(p.choices) else ()
+            param = WallParam(method, text(p.name), _PARAM_KINDS[p.kind], None, p.min, p.max, bool(p.min_exclusive),
+                              text(p.unit), choices, text(p.doc))
+            params.append(param._replace(default=param.from_library(p.default_value)))
+        out[method] = tuple(params)
+    return out
+
+
+# Keys of the solver table that were flat sph_world_def fields before each
+# wall method owned its parameters: refused with the new place.
+MOVED_KEYS = {"wall_eps": ("nondiscrete", "eps"), "wall_pressure": ("nondiscrete", "pressure"),
+              "wall_renormalise": ("nondiscrete", "renormalise"), "repulsive_spacing": ("repulsive", "spacing"),
+              "repulsive_coef": ("repulsive", "coef"), "dynamic_layers": ("dynamic", "layers"),
+              "dynamic_spacing": ("dynamic", "spacing")}
 
 
 # ----------------------------------------------------------------------------
@@ -203,28 +277,75 @@ class Solver:
     domain_hi: tuple[float, ...] | None = _param(_vec3_check, "blow-up box, high corner [m]", _VEC3)
     n_threads: int | None = _param(lambda n, v: _integer(n, v, 0), "OpenMP threads; 0 = default")
     wall_method: str | None = _param(lambda n, v: _choice(n, v, wall_method_names()), "wall method name", _STRING)
-    wall_eps: float | None = _param(_positive, "non-discrete wall: softening of 1/l, in h")
-    wall_pressure: str | None = _param(lambda n, v: _choice(n, v, WALL_PRESSURES), "closure of Eq. 13",
-                                       _enum(WALL_PRESSURES))
-    wall_renormalise: bool | None = _param(_flag_check, "non-discrete wall: sums divided by gamma", _FLAG)
-    repulsive_spacing: float | None = _param(_positive, "repulsive wall: particle spacing, in d0")
-    repulsive_coef: float | None = _param(_nonnegative, "repulsive wall: A = coef c^2 / h")
-    dynamic_layers: int | None = _param(lambda n, v: _integer(n, v, 1), "dynamic wall: layers of wall particles")
-    dynamic_spacing: float | None = _param(_positive, "dynamic wall: spacing along the wall, in d0")
+    # The wall methods' own parameters: {method: {name: value}}, [solver.<method>] in a case file.
+    wall_params: dict[str, dict[str, Any]] = field(default_factory=dict, metadata={"wall_params": True})
+
+    @classmethod
+    def from_table(cls, table: dict, prefix: str = "solver") -> Solver:
+        """A Solver from the solver table of a case file (or keywords): plain keys
+        are def fields, a wall method's name holds that method's parameters."""
+        known = {f.name for f in _def_fields()}
+        methods = wall_method_names()
+        plain, wall_params = {}, {}
+        for key, value in table.items():
+            name = f"{prefix}.{key}" if prefix else key
+            if key in MOVED_KEYS:
+                method, param = MOVED_KEYS[key]
+                _fail(name, value, f"is a parameter of the {method} wall now: write it as [solver.{method}] "
+                                   f"{param} = ... (solver.{method}.{param})")
+            if key in methods:
+                wall_params[key] = dict(_table(name, value))
+            elif key in known:
+                plain[key] = tuple(value) if isinstance(value, list) else value
+            else:
+                _fail(name, value, f"unknown key (known: {', '.join(sorted(known))}, and a table for each wall "
+                                   f"method: {', '.join(methods)})")
+        return cls(**plain, wall_params=wall_params)
+
+    def method(self) -> str:
+        """The wall method this solver runs."""
+        return self.wall_method if self.wall_method is not None else library_defaults()["wall_method"]
 
     def apply(self, d, keep: list) -> None:
-        """Set the fields that are set on the sph_world_def `d`; `keep` collects
-        the memory the def then points into (it must outlive sph_world_create)."""
-        for f in fields(self):
+        """Set the fields that are set on the sph_world_def `d`, and the wall
+        method's own parameters; `keep` collects the memory the def then points
+        into (it must outlive sph_world_create)."""
+        for f in _def_fields():
             value = getattr(self, f.name)
             if value is not None:
                 f.metadata["kind"].to_def(d, f.name, value, keep)
+        given = self.wall_params.get(self.method(), {})
+        if given:
+            params = {p.name: p for p in wall_method_params().get(self.method(), ())}
+            values = ffi.new("sph_param_value[]", len(given))
+            for k, (name, value) in enumerate(given.items()):
+                # An unknown name goes as it is: the library refuses it with its own message.
+                owned = ffi.new("char[]", name.encode())  # the def holds only a pointer: keep the owner
+                keep.append(owned)
+                values[k].name = owned
+                values[k].value = params[name].to_library(value) if name in params else float("nan")
+            keep.append(values)
+            d.wall_params = values
+            d.n_wall_params = len(given)
 
     def validate(self, prefix: str = "solver") -> None:
-        for f in fields(self):
+        for f in _def_fields():
             value = getattr(self, f.name)
             if value is not None:
                 f.metadata["check"](f"{prefix}.{f.name}", value)
+        if not isinstance(self.wall_params, dict):
+            _fail(f"{prefix}.wall_params", self.wall_params, "must be a table of wall methods")
+        known = wall_method_params()
+        for method, table in self.wall_params.items():
+            if method not in known:
+                _fail(f"{prefix}.{method}", table, f"is not a wall method (known: {', '.join(known)})")
+            table = _table(f"{prefix}.{method}", table)
+            params = {p.name: p for p in known[method]}
+            for name, value in table.items():
+                if name not in params:
+                    _fail(f"{prefix}.{method}.{name}", value,
+                          f"unknown parameter of the {method} wall (its parameters: {', '.join(params) or 'none'})")
+                params[name].check(f"{prefix}.{method}.{name}", value)
         lo, hi = self.domain_lo or (0.0, 0.0), self.domain_hi or (0.0, 0.0)
         # Both all zero (the default) is the library's automatic box; else it must be a box in x and y.
         if any(lo) or any(hi):
@@ -232,8 +353,15 @@ class Solver:
                 _fail(f"{prefix}.domain_hi", hi, f"must exceed domain_lo = {lo} in x and y")
 
     def items(self):
-        """(name, value) of the fields that are set."""
-        return [(f.name, getattr(self, f.name)) for f in fields(self) if getattr(self, f.name) is not None]
+        """(name, value) of the def fields that are set, then (method, table) of
+        the wall methods' parameters: the solver table of a case file."""
+        plain = [(f.name, getattr(self, f.name)) for f in _def_fields() if getattr(self, f.name) is not None]
+        return plain + [(m, dict(t)) for m, t in self.wall_params.items()]
+
+
+def _def_fields():
+    """The Solver fields that are sph_world_def fields (all but wall_params)."""
+    return [f for f in fields(Solver) if "wall_params" not in f.metadata]
 
 
 # ----------------------------------------------------------------------------
@@ -465,9 +593,12 @@ class Case:
         self.validate()
         defaults = library_defaults()
         case = copy.deepcopy(self)
-        for f in fields(Solver):
+        for f in _def_fields():
             if getattr(case.solver, f.name) is None:
                 setattr(case.solver, f.name, defaults[f.name])
+        method = case.solver.method()
+        given = case.solver.wall_params.get(method, {})
+        case.solver.wall_params[method] = {p.name: given.get(p.name, p.default) for p in wall_method_params()[method]}
         case.solver.sound_speed = self.sound_speed()
         return case
 
@@ -530,7 +661,7 @@ class Case:
             d0=top["d0"],
             walls=[build(Wall, w, f"walls[{k}]") for k, w in enumerate(top.get("walls", []))],
             blocks=[build(FluidBlock, b, f"blocks[{k}]") for k, b in enumerate(top.get("blocks", []))],
-            solver=build(Solver, top.get("solver", {}), "solver"),
+            solver=Solver.from_table(_table("solver", top.get("solver", {}))),
             run=build(Run, top.get("run", {}), "run"),
             probes=build(Probes, top.get("probes", {}), "probes"),
             info=_table("info", top.get("info", {})),
@@ -562,9 +693,10 @@ def _inline_number_arrays(text: str) -> str:
 
 
 def library_defaults() -> dict[str, Any]:
-    """The Solver fields as sph_default_world_def() sets them, in case-file form."""
+    """The Solver's def fields as sph_default_world_def() sets them, in case-file
+    form (the wall methods' defaults are in wall_method_params())."""
     d = lib.sph_default_world_def()
-    out = {f.name: f.metadata["kind"].from_def(d, f.name) for f in fields(Solver)}
+    out = {f.name: f.metadata["kind"].from_def(d, f.name) for f in _def_fields()}
     if out["wall_method"] is None:  # NULL: the library's first method
         out["wall_method"] = wall_method_names()[0]
     return out
@@ -602,7 +734,8 @@ def martin_moyce(
     n2 defaults to 2, or to height/width when `height` is given.
     The density is hydrostatic for the sound speed the world will use.
     `a` is the fluid eddy viscosity (Eq. 10), `b` the wall roughness (Eq. 14).
-    Further keywords set Solver fields (e.g. cfl=0.1, sound_speed=20).
+    Further keywords set Solver fields (e.g. cfl=0.1, sound_speed=20) and, under a
+    wall method's name, its parameters (repulsive={"spacing": 0.5}).
     """
     W = _positive("width", width)
     if height is None:
@@ -641,9 +774,6 @@ def martin_moyce(
         Wall(a=(0.0, Hw), b=(0.0, 0.0), normal=(1.0, 0.0), roughness=roughness),  # upstream
         Wall(a=(L, 0.0), b=(L, Hw), normal=(-1.0, 0.0), roughness=roughness),  # downstream
     ]
-    unknown = sorted(set(solver) - {f.name for f in fields(Solver)})
-    if unknown:
-        _fail(unknown[0], solver[unknown[0]], "is not a Solver field")
     params = {"wall_method": wall, "eddy_a": _nonnegative("a", a), "integrator": integrator}
     params.update(solver)
     case = Case(
@@ -651,7 +781,7 @@ def martin_moyce(
         d0=d0v,
         walls=walls,
         blocks=[FluidBlock(lo=(0.0, 0.0), size=(W, H))],
-        solver=Solver(**params),
+        solver=Solver.from_table(params, prefix=""),
         run=Run(until=until, every=every),
         probes=Probes(origin_x=0.0),
         info={"case": "martin-moyce", "width": W, "height": H, "n2": n2v, "np": round(W / d0v) * round(H / d0v)},

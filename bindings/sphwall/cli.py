@@ -3,9 +3,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import sys
 import tomllib
 from pathlib import Path
+
+import tomli_w
 
 from .cases import INTEGRATORS, Case, martin_moyce
 from .checkpoint import read_checkpoint
@@ -94,8 +97,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"sphwall (libsph {version()})")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    sub.add_parser("methods", help="list the wall methods with their docs",
-                   description="List the wall methods the library provides, with their one-line docs.")
+    pm = sub.add_parser("methods", help="list the wall methods with their docs",
+                        description="List the wall methods the library provides, with their one-line docs.")
+    pm.add_argument("--params", action="store_true",
+                    help="with each method's parameters: default, allowed values, meaning "
+                         "(set in a case as [solver.METHOD] NAME = VALUE)")
+    pm.add_argument("--markdown", action="store_true", help="the same as a Markdown page (docs/wall-methods.md)")
 
     pc = sub.add_parser("case", help="write a case file (TOML) to start from",
                         description="Write the built-in Martin & Moyce case, or a case file with the "
@@ -218,10 +225,52 @@ def _print_result(sim: Simulation, result, out) -> None:
 
 def cmd_methods(args) -> int:
     methods = wall_methods()
+    if args.markdown:
+        sys.stdout.write(methods_markdown(methods))
+        return 0
     width = max(len(m.name) for m in methods)
     for m in methods:
         print(f"{m.name:<{width}}  {m.doc}")
+        if args.params:
+            for p in m.params:
+                print(f"{'':<{width}}    {p.name} = {_toml_value(p.default)}  [{_param_range(p)}]  {p.doc}")
     return 0
+
+
+def _toml_value(v) -> str:
+    return tomli_w.dumps({"v": v})[4:].strip()
+
+
+def _param_range(p) -> str:
+    """'0.05 <= x', '1..16 layers', 'joukowsky | joukowsky-hl': what a parameter takes, with its unit."""
+    if p.kind == "choice":
+        return " | ".join(p.choices)
+    if p.kind == "flag":
+        return "true | false"
+    low = f"{p.min:g} {'<' if p.min_exclusive else '<='} "
+    high = f" <= {p.max:g}" if math.isfinite(p.max) else ""
+    kind = "whole number" if p.kind == "int" else "x"
+    return f"{low}{kind}{high}" + (f", in {p.unit}" if p.unit else "")
+
+
+def methods_markdown(methods) -> str:
+    """docs/wall-methods.md: the methods and their parameters, from the library."""
+    out = ["# Wall methods\n",
+           "Written by `sphwall methods --markdown` from the library's own list (`sph_wall_method_*`);",
+           "a test checks that it is up to date. A case sets a method's parameters in its own table,",
+           "`[solver.<method>]`, and may carry tables for several methods: the one of",
+           "`solver.wall_method` is used.\n"]
+    for m in methods:
+        out.append(f"## `{m.name}`\n\n{m.doc}.\n")
+        if not m.params:
+            out.append("No parameters.\n")
+            continue
+        out.append("| parameter | default | allowed | meaning |\n|---|---|---|---|")
+        for p in m.params:
+            out.append(f"| `{p.name}` | `{_toml_value(p.default)}` | {_param_range(p)} | {p.doc} |")
+        table = "".join(f"{p.name} = {_toml_value(p.default)}\n" for p in m.params)
+        out.append(f"\n```toml\n[solver.{m.name}]\n{table}```\n")
+    return "\n".join(out)
 
 
 def cmd_case(args) -> int:

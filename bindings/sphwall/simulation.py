@@ -8,7 +8,7 @@ from typing import Any, Callable, Iterator, NamedTuple, Sequence
 import numpy
 
 from ._sph import ffi, lib
-from .cases import Case, Solver
+from .cases import Case, Solver, WallParam, wall_method_params
 from .errors import error_for
 
 # Field names of the Python API -> sph_field.
@@ -24,14 +24,16 @@ FIELDS = {
 class WallMethod(NamedTuple):
     name: str
     doc: str
+    params: tuple[WallParam, ...]  # its own parameters, as the library lists them
 
 
 def wall_methods() -> list[WallMethod]:
-    """The wall methods with their one-line docs, as the library lists them."""
+    """The wall methods with their one-line docs and parameters, as the library lists them."""
     out = []
+    params = wall_method_params()
     for i in range(lib.sph_wall_method_count()):
-        out.append(WallMethod(ffi.string(lib.sph_wall_method_name(i)).decode(),
-                              ffi.string(lib.sph_wall_method_doc(i)).decode()))
+        name = ffi.string(lib.sph_wall_method_name(i)).decode()
+        out.append(WallMethod(name, ffi.string(lib.sph_wall_method_doc(i)).decode(), params[name]))
     return out
 
 
@@ -115,12 +117,13 @@ class Simulation:
 
         Nothing is checked in Python: the library validates the def and its
         message says what is wrong. `walls` are cases.Wall objects; keywords are
-        Solver fields (None or missing: the library's default). Such a world
+        Solver fields (None or missing: the library's default), and under a wall
+        method's name a table of its parameters (repulsive={"spacing": 0.5}). Such a world
         cannot be checkpointed (a checkpoint stores the case).
         """
         self = cls.__new__(cls)
         self.case = None
-        self._create(d0, pos, vel, rho, walls, Solver(**solver), sound_speed=None)
+        self._create(d0, pos, vel, rho, walls, Solver.from_table(solver, prefix=""), sound_speed=None)
         return self
 
     def _create(self, d0, pos, vel, rho, walls, solver: Solver, sound_speed: float | None) -> None:
@@ -345,6 +348,16 @@ class Simulation:
     sound_speed = property(lambda self: float(lib.sph_world_sound_speed(self._world)), doc="c [m/s], as used")
     thread_count = property(lambda self: int(lib.sph_world_thread_count(self._world)))
     wall_method = property(lambda self: ffi.string(lib.sph_world_wall_method(self._world)).decode())
+
+    @property
+    def wall_params(self) -> dict[str, Any]:
+        """The wall method's parameters as this world uses them (sph_world_wall_param), in case-file form."""
+        out = {}
+        value = ffi.new("double *")
+        for p in wall_method_params()[self.wall_method]:
+            self._check(lib.sph_world_wall_param(self._world, p.name.encode(), value), "sph_world_wall_param")
+            out[p.name] = p.from_library(value[0])
+        return out
 
     def __repr__(self) -> str:
         name = self.case.name if self.case is not None else "arrays"

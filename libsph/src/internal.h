@@ -6,8 +6,6 @@
 
 #define SPH_MAX_DIM 3
 #define SPH_MSG_LEN 512
-/* gamma is kept above this: a particle that far into a wall is caught as a blow-up */
-#define SPH_GAMMA_MIN 0.05
 
 /* Cell list over a box, cell size >= 2h (neighbours lie in the 3^dim block). */
 typedef struct sph_grid {
@@ -57,7 +55,6 @@ typedef struct sph_packed {
 typedef struct sph_rates {
     double *acc[SPH_MAX_DIM];
     double *drho;
-    double *dgamma;   /* rate of gamma (kernel fraction on the fluid side), set by the wall method */
     double *diff_diag;/* d(drho_i)/d(rho_i) of the density flux (Eq. 16), for the DuFort-Frankel step */
     double visc_max;  /* largest kinematic viscosity seen [m^2/s], for the viscous dt bound */
 } sph_rates;
@@ -75,8 +72,6 @@ struct sph_world {
     sph_viscosity viscosity;
     double artificial_alpha, laminar_nu, sps_cs, sps_ci;
     int shepard_every;
-    double repulsive_spacing, repulsive_coef, dynamic_spacing;
-    int dynamic_layers;
     double *tau[3];  /* SPS stress / rho (xx, xy, yy) per particle, when SPS is on */
     double *scratch; /* one double per particle, for a stage's own use */
     int diffusion_hydrostatic;
@@ -85,13 +80,11 @@ struct sph_world {
     double cfl, force_cfl, visc_cfl, dt_fixed, dt_min;
     double domain_lo[SPH_MAX_DIM], domain_hi[SPH_MAX_DIM];
     int n_threads;
-    double wall_eps;
-    sph_wall_pressure wall_pressure;
-    int wall_renormalise;
 
     sph_wall_segment *walls;
     int n_walls;
     const sph_wall_method *wall;
+    void *wall_params; /* the method's parameter struct, filled from the def (wall_methods.c) */
     void *wall_state;  /* owned by the wall method */
 
     /* particles: the first n_fluid are fluid, the rest belong to the wall method */
@@ -116,22 +109,50 @@ struct sph_world {
     int reference_loops; /* tests: run the reference loops instead of the fast ones */
 };
 
+/* A parameter of a wall method: its public description and where its value
+ * goes in the method's parameter struct (a double for SPH_PARAM_REAL, an int
+ * for the others). */
+typedef struct sph_wall_param {
+    sph_param_info info;
+    size_t offset;
+} sph_wall_param;
+
 /* A wall method: one source file each, one const table each, listed once in
- * wall_methods.c. The solver calls these hooks and never asks which method
- * is active. */
+ * wall_methods.c. The method owns its parameters (their struct, defaults and
+ * ranges), its state and its hooks; the solver calls the hooks in this order
+ * and never asks which method is active. Any hook may be NULL. */
 struct sph_wall_method {
     const char *name;
     const char *doc;
-    /* Called once at creation after the fluid is in place: may append wall
-     * particles (sph_world_add_particles) and set wall_state. */
+    const sph_wall_param *params; /* w->wall_params points at a struct of params_size bytes */
+    int n_params;
+    size_t params_size;
+    /* Once at creation, the fluid in place and the parameters in
+     * w->wall_params: may append wall particles (sph_world_add_particles),
+     * set wall_state, and refuse a fluid it cannot hold (sph_fail). */
     sph_status (*init)(sph_world *w);
     void (*destroy)(sph_world *w);
-    /* Adds the wall's contribution to w->rates for the current state
-     * (pressures in w->p are up to date); raises w->rates.visc_max if needed. */
+    /* Each rate evaluation, after the cell list and the pressures of Eq. 7,
+     * before the fluid loop reads the particles: where a method sets its
+     * wall particles' state from the fluid. */
+    void (*before_rates)(sph_world *w);
+    /* After the fluid loop: the wall's contribution to w->rates; raises
+     * w->rates.visc_max if needed. */
     void (*add_rates)(sph_world *w);
+    /* After every contribution is summed, before gravity: corrections of
+     * the whole sums (e.g. a kernel renormalisation). */
+    void (*after_rates)(sph_world *w);
+    /* Each step, after the integrator moved the particles by dt: the
+     * method's own evolving quantities. */
+    void (*update)(sph_world *w, double dt);
 };
 
 const sph_wall_method *sph_find_wall_method(const char *name);
+/* Fills w->wall_params from the defaults and def->wall_params (refusing an
+ * unknown name, a repeated one or a value out of range). */
+sph_status sph_wall_params_resolve(sph_world *w, const sph_world_def *def);
+/* The value of the world's wall parameter k (0 <= k < w->wall->n_params), as a double. */
+double sph_wall_param_value(const sph_world *w, int k);
 
 /* world.c */
 sph_status sph_fail(sph_world *w, sph_status st, const char *fmt, ...)
@@ -200,7 +221,7 @@ static inline double sph_kernel_sigma(int dim, double h)
     return dim == 2 ? 10.0 / (7.0 * 3.14159265358979323846 * h * h)
                     : 1.0 / (3.14159265358979323846 * h * h * h);
 }
-/* f(q) of METHOD.md; W = sigma f(r/h) */
+/* f(q) of docs/method.md; W = sigma f(r/h) */
 static inline double sph_spline_f(double q)
 {
     if (q < 1.0) return 1.0 - 1.5 * q * q + 0.75 * q * q * q;

@@ -1,7 +1,9 @@
 /* The time step: rates, the variable step size, the two integrators, and the
- * blow-up checks. A step is a fixed list of stages:
- *   grid -> pressure (Eq. 7) -> fluid rates -> wall rates -> gravity -> dt ->
- *   update -> checks. */
+ * blow-up checks. A step is a fixed list of stages, the wall method's hooks
+ * (internal.h) in their places:
+ *   grid -> pressure (Eq. 7) -> wall.before_rates -> fluid rates ->
+ *   wall.add_rates -> wall.after_rates -> gravity -> dt -> update ->
+ *   wall.update -> checks. */
 #include <math.h>
 #include <string.h>
 
@@ -80,29 +82,20 @@ sph_status sph_compute_rates(sph_world *w)
     /* Eq. 7: P = c^2 (rho - rho0) */
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
     for (int i = 0; i < n; i++) w->p[i] = c2 * (w->rho[i] - rho0);
+    const sph_wall_method *wall = w->wall;
+    if (wall->before_rates) wall->before_rates(w);
     if (sph_pack(w)) return sph_fail(w, SPH_ERR_NOMEM, "out of memory for the packed particles");
     for (int d = 0; d < dim; d++)
         for (int i = nf; i < n; i++) w->rates.acc[d][i] = 0.0;
     for (int i = nf; i < n; i++) w->rates.drho[i] = 0.0;
-    for (int i = 0; i < n; i++) w->rates.dgamma[i] = 0.0;
     lap(w, SPH_STAGE_NEIGHBOURS, &t0);
     sph_fluid_rates(w);
     w->profile.fluid_pairs += w->fluid_pairs;
     w->profile.rate_evaluations++;
     lap(w, SPH_STAGE_FLUID, &t0);
-    if (w->wall->add_rates) w->wall->add_rates(w);
+    if (wall->add_rates) wall->add_rates(w);
+    if (wall->after_rates) wall->after_rates(w);
     lap(w, SPH_STAGE_WALL, &t0);
-    if (w->wall_renormalise) {
-        /* a particle's whole sums (fluid and wall) over its fluid-side kernel:
-         * divide by gamma (see wall_nondiscrete.c) */
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-        for (int i = 0; i < nf; i++) {
-            const double s = 1.0 / w->gamma[i];
-            for (int d = 0; d < dim; d++) w->rates.acc[d][i] *= s;
-            w->rates.drho[i] *= s;
-            w->rates.diff_diag[i] *= s;
-        }
-    }
     for (int d = 0; d < dim; d++) {
         const double g = w->gravity[d];
         double *a = w->rates.acc[d];
@@ -311,20 +304,6 @@ static sph_status pc_update(sph_world *w, double dt)
     return SPH_OK;
 }
 
-/* gamma follows the particle: dgamma/dt = grad(gamma) . v_ib (Ferrand et al.
- * 2013), with the rate of the last evaluation; it is exactly 1 away from walls. */
-static void update_gamma(sph_world *w, double dt)
-{
-    const int nf = w->n_fluid;
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int i = 0; i < nf; i++) {
-        const double dg = w->rates.dgamma[i];
-        if (dg == 0.0 && w->gamma[i] == 1.0) continue;
-        double g = w->gamma[i] + dt * dg;
-        w->gamma[i] = g > 1.0 ? 1.0 : (g < SPH_GAMMA_MIN ? SPH_GAMMA_MIN : g);
-    }
-}
-
 sph_status sph_world_step(sph_world *w)
 {
     if (!w) return SPH_ERR_INVALID;
@@ -340,7 +319,7 @@ sph_status sph_world_step(sph_world *w)
         if ((st = pc_update(w, dt))) return st; /* times its own rate evaluation */
         t0 = sph_clock();
     }
-    update_gamma(w, dt);
+    if (w->wall->update) w->wall->update(w, dt);
     lap(w, SPH_STAGE_INTEGRATE, &t0);
     const double t_new = w->time + dt;
     if (!(t_new > w->time)) /* dt below the resolution of t: advance() would never end */

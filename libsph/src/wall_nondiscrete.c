@@ -9,12 +9,12 @@
  * segment rather than the infinite line, so that walls meeting in a corner
  * add up to exactly the kernel's integral over the true boundary.
  *
- * Decisions (METHOD.md marks them DECIDE):
+ * Decisions (docs/method.md gives the reasons):
  * - Eq. 13 as printed, max(0, P_i, c v_p / l), is not a pressure. We use the
- *   Joukowsky form P_b = max(0, P_i, rho_i c v_p) (def.wall_pressure = JOUKOWSKY),
- *   or, as the option JOUKOWSKY_HL, rho_i c v_p h / l, which stiffens as the
+ *   Joukowsky form P_b = max(0, P_i, rho_i c v_p) (pressure = joukowsky),
+ *   or, as the option joukowsky-hl, rho_i c v_p h / l, which stiffens as the
  *   particle nears the wall like the printed 1/l. v_p > 0 only when approaching.
- * - l -> 0: every 1/l is taken as 1/sqrt(l^2 + (wall_eps h)^2), wall_eps = 0.1
+ * - l -> 0: every 1/l is taken as 1/sqrt(l^2 + (eps h)^2), eps = 0.1
  *   by default, the same regularisation as the fluid's eddy viscosity.
  * - Signs: with e_n the unit normal into the fluid, the pressure term of
  *   Eq. 14 is +(P_b + P_i)/rho_i WI e_n, which with P_b = P_i cancels the
@@ -24,7 +24,7 @@
  *   i.e. Eq. 15 with e_ib the unit vector from the particle to the wall, so
  *   that a particle moving into the wall is compressed.
  *
- * Beyond the paper, as an option (def.wall_renormalise): near a wall the
+ * Beyond the paper, as an option (renormalise): near a wall the
  * kernel is cut, so the particle sums give gamma grad(P) rather than grad(P),
  * gamma being the fluid-side part of the kernel support. Tangential to a wall
  * nothing makes up for it, and the fluid next to a side wall is held up by
@@ -36,9 +36,37 @@
  * from an initial value integrated over the kernel support at creation.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 
 #include "internal.h"
+
+enum { JOUKOWSKY = 0, JOUKOWSKY_HL = 1 }; /* the closures of Eq. 13, as the choice "pressure" */
+
+typedef struct nondiscrete_params {
+    double eps;      /* 1/l -> 1/sqrt(l^2 + (eps h)^2) */
+    int pressure;    /* JOUKOWSKY or JOUKOWSKY_HL */
+    int renormalise; /* divide the particle's sums by gamma */
+} nondiscrete_params;
+
+static const sph_wall_param params[] = {
+    {{"eps", SPH_PARAM_REAL, 0.1, 0.0, INFINITY, 1, "h", "",
+      "softening of every 1/l: 1/sqrt(l^2 + (eps h)^2)"},
+     offsetof(nondiscrete_params, eps)},
+    {{"pressure", SPH_PARAM_CHOICE, JOUKOWSKY, 0, 1, 0, "", "joukowsky|joukowsky-hl",
+      "closure of Eq. 13: P_b = max(0, P_i, rho_i c v_p), or with the factor h/l"},
+     offsetof(nondiscrete_params, pressure)},
+    {{"renormalise", SPH_PARAM_FLAG, 1, 0, 1, 0, "", "",
+      "divide the particle's sums by gamma, its kernel's fluid-side part (Ferrand et al. 2013); off = the paper as printed"},
+     offsetof(nondiscrete_params, renormalise)},
+};
+
+/* gamma is kept above this: a particle that far into a wall is caught as a blow-up */
+#define GAMMA_MIN 0.05
+
+typedef struct nondiscrete_state {
+    double *dgamma; /* d gamma / dt of the last rate evaluation, per fluid particle */
+} nondiscrete_state;
 
 /* int_0^q f(p) p dp, for the kernel mass beyond a distance along a ray */
 static double spline_moment(double q)
@@ -81,6 +109,11 @@ static double initial_gamma(const sph_world *w, int i)
 
 static sph_status init(sph_world *w)
 {
+    nondiscrete_state *ns = calloc(1, sizeof *ns);
+    if (!ns) return sph_fail(w, SPH_ERR_NOMEM, "out of memory");
+    w->wall_state = ns;
+    if (!(ns->dgamma = calloc((size_t)w->n_fluid, sizeof(double))))
+        return sph_fail(w, SPH_ERR_NOMEM, "out of memory for %d particles", w->n_fluid);
     for (int i = 0; i < w->n_fluid; i++) {
         int near = 0;
         for (int k = 0; k < w->n_walls && !near; k++) {
@@ -92,17 +125,34 @@ static sph_status init(sph_world *w)
             near = hypot(dx - t * tx, dy - t * ty) < 2.0 * w->h;
         }
         w->gamma[i] = near ? initial_gamma(w, i) : 1.0;
+        /* (almost) all of the kernel behind the walls: the sums are divided by
+         * gamma, and rounding can even make it negative */
+        if (!(w->gamma[i] >= GAMMA_MIN))
+            return sph_fail(w, SPH_ERR_INVALID,
+                            "def.pos: particle %d at (%g, %g) has only %.3g of its kernel on the fluid side of the "
+                            "walls (at least %g is needed): h = %g m is too large for the gap it is in",
+                            i, w->pos[0][i], w->pos[1][i], w->gamma[i], GAMMA_MIN, w->h);
     }
     return SPH_OK;
+}
+
+static void destroy(sph_world *w)
+{
+    nondiscrete_state *ns = w->wall_state;
+    if (!ns) return;
+    free(ns->dgamma);
+    free(ns);
+    w->wall_state = NULL;
 }
 
 static void add_rates(sph_world *w)
 {
     const int nf = w->n_fluid, nw = w->n_walls;
     const double h = w->h, inv_h = 1.0 / h, c = w->c;
-    const double eps2 = w->wall_eps * w->wall_eps * h * h;
-    const int hl = w->wall_pressure == SPH_WALL_PRESSURE_JOUKOWSKY_HL;
-    double *dgamma = w->rates.dgamma;
+    const nondiscrete_params *pm = w->wall_params;
+    const double eps2 = pm->eps * pm->eps * h * h;
+    const int hl = pm->pressure == JOUKOWSKY_HL;
+    double *dgamma = ((nondiscrete_state *)w->wall_state)->dgamma;
     const sph_wall_segment *walls = w->walls;
     const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
     const double *rho = w->rho, *p = w->p;
@@ -173,11 +223,47 @@ static void add_rates(sph_world *w)
     w->rates.visc_max = visc_max;
 }
 
+/* A particle's whole sums (fluid and wall) over its fluid-side kernel */
+static void after_rates(sph_world *w)
+{
+    const nondiscrete_params *pm = w->wall_params;
+    if (!pm->renormalise) return;
+    const int nf = w->n_fluid, dim = w->dim;
+#pragma omp parallel for schedule(static) num_threads(w->n_threads)
+    for (int i = 0; i < nf; i++) {
+        const double s = 1.0 / w->gamma[i];
+        for (int d = 0; d < dim; d++) w->rates.acc[d][i] *= s;
+        w->rates.drho[i] *= s;
+        w->rates.diff_diag[i] *= s;
+    }
+}
+
+/* gamma follows the particle: dgamma/dt = grad(gamma) . v_ib (Ferrand et al.
+ * 2013), with the rate of the last evaluation; it is exactly 1 away from walls. */
+static void update(sph_world *w, double dt)
+{
+    const int nf = w->n_fluid;
+    const double *dgamma = ((const nondiscrete_state *)w->wall_state)->dgamma;
+    double *gamma = w->gamma;
+#pragma omp parallel for schedule(static) num_threads(w->n_threads)
+    for (int i = 0; i < nf; i++) {
+        const double dg = dgamma[i];
+        if (dg == 0.0 && gamma[i] == 1.0) continue;
+        const double g = gamma[i] + dt * dg;
+        gamma[i] = g > 1.0 ? 1.0 : (g < GAMMA_MIN ? GAMMA_MIN : g);
+    }
+}
+
 const sph_wall_method sph_wall_nondiscrete = {
     .name = "nondiscrete",
     .doc = "Non-discrete wall with friction (Petkovsek et al. 2010): the kernel integrated over each "
            "wall segment, no wall particles",
+    .params = params,
+    .n_params = (int)(sizeof params / sizeof params[0]),
+    .params_size = sizeof(nondiscrete_params),
     .init = init,
-    .destroy = NULL,
+    .destroy = destroy,
     .add_rates = add_rates,
+    .after_rates = after_rates,
+    .update = update,
 };

@@ -3,12 +3,12 @@
  *   J. Waterway, Port, Coastal and Ocean Eng. 125, 145-154;
  *   in the form of the SPHysics user guide (Gomez-Gesteira et al. 2007).
  *
- * One row of wall particles on each wall, spacing Db = repulsive_spacing d0.
+ * One row of wall particles on each wall, spacing Db = spacing d0.
  * They take no part in the fluid's sums; each exerts on a fluid particle
  * the force per unit mass
  *   f = n R(psi) P(chi) eps(z, u_n),
  * psi and chi the normal and tangential distances from the wall particle,
- *   R = A (1 - q) / sqrt(q), q = psi / 2h, A = repulsive_coef c^2 / h,
+ *   R = A (1 - q) / sqrt(q), q = psi / 2h, A = coef c^2 / h,
  *   P = (1 + cos(pi chi / Db)) / 2 for |chi| < Db,
  * so that the P of neighbouring wall particles add up to exactly 1 along
  * the wall and the force does not ripple at the spacing (Monaghan & Kos's
@@ -18,9 +18,23 @@
  *   depth h0, 1 below; eps(u_n) = min(20 |u_n| / c, 1) when approaching, else 0.
  */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 
 #include "pair.h"
+
+typedef struct repulsive_params {
+    double spacing; /* Db / d0 */
+    double coef;    /* A h / c^2 */
+} repulsive_params;
+
+/* Spacings far below h cost O(n^2) a step and can run to billions of particles (docs/hardening.md, L4). */
+static const sph_wall_param params[] = {
+    {{"spacing", SPH_PARAM_REAL, 0.5, 0.05, INFINITY, 0, "d0", "", "wall particle spacing Db along the wall"},
+     offsetof(repulsive_params, spacing)},
+    {{"coef", SPH_PARAM_REAL, 0.01, 0.0, INFINITY, 0, "", "", "A = coef c^2 / h, the strength of R (Monaghan & Kos 1999)"},
+     offsetof(repulsive_params, coef)},
+};
 
 typedef struct repulsive_state {
     sph_wall_particles wp;
@@ -39,7 +53,7 @@ static sph_status init(sph_world *w)
     }
     rs->surface = ytop + 0.5 * w->d0;
     rs->depth = ytop - ybot + w->d0;
-    const double db = w->repulsive_spacing * w->d0;
+    const double db = ((const repulsive_params *)w->wall_params)->spacing * w->d0;
     /* one row on the wall line; it runs one spacing past the ends so that P sums to 1 up to a corner */
     return sph_wall_particles_place(w, &rs->wp, db, 1, 0.0, 0.0, db, w->rho0 * db * w->d0);
 }
@@ -58,8 +72,9 @@ static void add_rates(sph_world *w)
     const repulsive_state *rs = w->wall_state;
     const int nf = w->n_fluid;
     const sph_grid *g = &w->grid;
-    const double h = w->h, db = w->repulsive_spacing * w->d0, pi = 3.14159265358979323846;
-    const double A = w->repulsive_coef * w->c * w->c / h;
+    const repulsive_params *pm = w->wall_params;
+    const double h = w->h, db = pm->spacing * w->d0, pi = 3.14159265358979323846;
+    const double A = pm->coef * w->c * w->c / h;
     const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
     const double *nx = rs->wp.normal[0], *ny = rs->wp.normal[1];
     double *ax = w->rates.acc[0], *ay = w->rates.acc[1];
@@ -100,6 +115,9 @@ const sph_wall_method sph_wall_repulsive = {
     .name = "repulsive",
     .doc = "Repulsive boundary particles (Monaghan & Kos 1999, SPHysics form): one row of wall particles "
            "exerting a normal force, interpolated along the wall",
+    .params = params,
+    .n_params = (int)(sizeof params / sizeof params[0]),
+    .params_size = sizeof(repulsive_params),
     .init = init,
     .destroy = destroy,
     .add_rates = add_rates,

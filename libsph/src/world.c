@@ -51,23 +51,16 @@ sph_world_def sph_default_world_def(void)
     d.laminar_nu = 1e-6;
     d.sps_smagorinsky = 0.12;
     d.sps_blin = 0.0066;
-    d.repulsive_spacing = 0.5;
-    d.repulsive_coef = 0.01;
-    d.dynamic_layers = 2;
-    d.dynamic_spacing = 1.0;
     d.diffusion = 0.4;  /* Eq. 16 */
     d.visc_eps = 0.1;
     d.integrator = SPH_INTEGRATOR_VERLET;
     d.verlet_euler_every = 40;
     d.verlet_dufort_frankel = 1;
-    d.wall_renormalise = 1;
     d.diffusion_hydrostatic = 1;
     d.cfl = 0.2;
     d.force_cfl = 0.25;
     d.visc_cfl = 0.125;
     d.wall_method = "nondiscrete";
-    d.wall_eps = 0.1;
-    d.wall_pressure = SPH_WALL_PRESSURE_JOUKOWSKY;
     d.cookie = SPH_DEF_COOKIE;
     return d;
 }
@@ -130,11 +123,10 @@ static int particle_arrays(sph_world *w, double ***out)
     out[k++] = &w->mass;
     out[k++] = &w->rates.drho;
     out[k++] = &w->gamma;
-    out[k++] = &w->rates.dgamma;
     out[k++] = &w->rates.diff_diag;
     return k;
 }
-#define SPH_MAX_ARRAYS (5 * SPH_MAX_DIM + 8)
+#define SPH_MAX_ARRAYS (5 * SPH_MAX_DIM + 7)
 
 sph_status sph_world_add_particles(sph_world *w, int count)
 {
@@ -206,15 +198,6 @@ static sph_status validate_def(sph_world *w, const sph_world_def *def)
     NEED_NONNEGATIVE(sps_blin);
     if (def->shepard_every < 0)
         return sph_fail(w, SPH_ERR_INVALID, "def.shepard_every must be >= 0, got %d", def->shepard_every);
-    NEED_POSITIVE(repulsive_spacing);
-    /* wall particles far closer than h cost O(n^2) per step and can run to billions */
-    if (def->repulsive_spacing < 0.05 || def->dynamic_spacing < 0.05)
-        return sph_fail(w, SPH_ERR_INVALID, "def.repulsive_spacing and def.dynamic_spacing must be >= 0.05 (in d0), "
-                        "got %g and %g", def->repulsive_spacing, def->dynamic_spacing);
-    NEED_NONNEGATIVE(repulsive_coef);
-    NEED_POSITIVE(dynamic_spacing);
-    if (def->dynamic_layers < 1 || def->dynamic_layers > 16)
-        return sph_fail(w, SPH_ERR_INVALID, "def.dynamic_layers must be 1 to 16, got %d", def->dynamic_layers);
     NEED_NONNEGATIVE(diffusion);
     NEED_POSITIVE(visc_eps);
     if (def->diffusion_hydrostatic != 0 && def->diffusion_hydrostatic != 1)
@@ -240,11 +223,6 @@ static sph_status validate_def(sph_world *w, const sph_world_def *def)
     if (def->n_threads < 0 || def->n_threads > SPH_MAX_THREADS)
         return sph_fail(w, SPH_ERR_INVALID, "def.n_threads must be 0 to %d, got %d", SPH_MAX_THREADS,
                         def->n_threads);
-    NEED_POSITIVE(wall_eps);
-    if (def->wall_pressure != SPH_WALL_PRESSURE_JOUKOWSKY && def->wall_pressure != SPH_WALL_PRESSURE_JOUKOWSKY_HL)
-        return sph_fail(w, SPH_ERR_INVALID, "def.wall_pressure %d is not a known closure", (int)def->wall_pressure);
-    if (def->wall_renormalise != 0 && def->wall_renormalise != 1)
-        return sph_fail(w, SPH_ERR_INVALID, "def.wall_renormalise must be 0 or 1, got %d", def->wall_renormalise);
     if (!def->wall_method || !sph_find_wall_method(def->wall_method)) {
         char names[256] = "";
         for (int i = 0; i < sph_wall_method_count(); i++) {
@@ -367,10 +345,6 @@ static sph_status setup(sph_world *w, const sph_world_def *def)
     w->sps_cs = def->sps_smagorinsky;
     w->sps_ci = def->sps_blin;
     w->shepard_every = def->shepard_every;
-    w->repulsive_spacing = def->repulsive_spacing;
-    w->repulsive_coef = def->repulsive_coef;
-    w->dynamic_layers = def->dynamic_layers;
-    w->dynamic_spacing = def->dynamic_spacing;
     w->diffusion = def->diffusion;
     w->diffusion_hydrostatic = def->diffusion_hydrostatic;
     w->visc_eps = def->visc_eps;
@@ -381,9 +355,6 @@ static sph_status setup(sph_world *w, const sph_world_def *def)
     w->force_cfl = def->force_cfl;
     w->visc_cfl = def->visc_cfl;
     w->dt_fixed = def->dt_fixed;
-    w->wall_eps = def->wall_eps;
-    w->wall_pressure = def->wall_pressure;
-    w->wall_renormalise = def->wall_renormalise;
 #ifdef _OPENMP
     w->n_threads = def->n_threads > 0 ? def->n_threads : omp_get_max_threads();
 #else
@@ -437,7 +408,7 @@ static sph_status setup(sph_world *w, const sph_world_def *def)
     if (def->sound_speed > 0.0) {
         w->c = def->sound_speed;
     } else {
-        /* c = 10 x the largest expected speed sqrt(2 g H) (Eq. 7, METHOD.md) */
+        /* c = 10 x the largest expected speed sqrt(2 g H) (Eq. 7, docs/method.md) */
         double H = yhi - ylo + def->d0;
         if (!(g > 0.0))
             return sph_fail(w, SPH_ERR_INVALID, "def.sound_speed is 0 and cannot be derived without gravity");
@@ -457,15 +428,8 @@ static sph_status setup(sph_world *w, const sph_world_def *def)
                         w->dt_min, w->h, w->c);
 
     w->wall = sph_find_wall_method(def->wall_method);
+    if ((st = sph_wall_params_resolve(w, def))) return st;
     if (w->wall->init && (st = w->wall->init(w))) return st;
-    /* a fluid particle with (almost) all its kernel behind the walls: the
-     * sums are divided by gamma, and rounding can even make it negative */
-    for (int i = 0; i < w->n_fluid; i++)
-        if (!(w->gamma[i] >= SPH_GAMMA_MIN))
-            return sph_fail(w, SPH_ERR_INVALID,
-                            "def.pos: particle %d at (%g, %g) has only %.3g of its kernel on the fluid side of the "
-                            "walls (at least %g is needed): h = %g m is too large for the gap it is in",
-                            i, w->pos[0][i], w->pos[1][i], w->gamma[i], SPH_GAMMA_MIN, w->h);
     /* work arrays, sized once the wall particles are in */
     w->scratch = calloc((size_t)w->n, sizeof(double));
     if (!w->scratch) return sph_fail(w, SPH_ERR_NOMEM, "out of memory for %d particles", w->n);
@@ -534,6 +498,7 @@ void sph_world_destroy(sph_world *w)
 {
     if (!w) return;
     if (w->wall && w->wall->destroy) w->wall->destroy(w);
+    free(w->wall_params);
     double **arr[SPH_MAX_ARRAYS];
     if (w->dim > 0) {
         int na = particle_arrays(w, arr);
@@ -614,15 +579,19 @@ static uint64_t params_hash(const sph_world *w)
 {
     uint64_t hsh = 1469598103934665603ull;
     const double num[] = {w->d0, w->h, w->rho0, w->c, w->gravity[0], w->gravity[1], w->gravity[2], w->eddy_a,
-                          w->diffusion, w->visc_eps, w->cfl, w->force_cfl, w->visc_cfl, w->dt_fixed, w->wall_eps,
-                          w->artificial_alpha, w->laminar_nu, w->sps_cs, w->sps_ci, w->repulsive_spacing,
-                          w->repulsive_coef, w->dynamic_spacing};
+                          w->diffusion, w->visc_eps, w->cfl, w->force_cfl, w->visc_cfl, w->dt_fixed,
+                          w->artificial_alpha, w->laminar_nu, w->sps_cs, w->sps_ci};
     const int ints[] = {w->n, w->n_fluid, w->dim, (int)w->integrator, w->verlet_euler_every,
-                        w->verlet_dufort_frankel, w->diffusion_hydrostatic, (int)w->wall_pressure,
-                        w->wall_renormalise, (int)w->viscosity, w->shepard_every, w->dynamic_layers, w->n_walls};
+                        w->verlet_dufort_frankel, w->diffusion_hydrostatic, (int)w->viscosity, w->shepard_every,
+                        w->n_walls};
     hsh = hash_bytes(hsh, num, sizeof num);
     hsh = hash_bytes(hsh, ints, sizeof ints);
+    /* the wall method and its own parameters */
     hsh = hash_bytes(hsh, w->wall->name, strlen(w->wall->name));
+    for (int k = 0; k < w->wall->n_params; k++) {
+        const double v = sph_wall_param_value(w, k);
+        hsh = hash_bytes(hsh, &v, sizeof v);
+    }
     for (int k = 0; k < w->n_walls; k++) {
         const sph_wall_segment *s = &w->walls[k];
         hsh = hash_bytes(hsh, s->a, sizeof s->a);
@@ -633,7 +602,7 @@ static uint64_t params_hash(const sph_world *w)
     }
     return hsh;
 }
-#define STATE_MAGIC 0x5350485354415431ull /* "SPHSTAT1" */
+#define STATE_MAGIC 0x5350485354415432ull /* "SPHSTAT2": no d gamma / dt since 0.3.1 */
 
 size_t sph_world_state_size(const sph_world *w)
 {

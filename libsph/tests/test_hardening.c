@@ -68,7 +68,9 @@ void test_hardening_derived_values(void)
     expect_refused(&d, "gives p = c^2 (rho - rho0) = inf", "density overflows the pressure");
     d = t.def;
     d.wall_method = "dynamic";
-    d.dynamic_spacing = DBL_MAX; /* rho0 sp gap = inf: the wall particles' mass (found by fuzz_world) */
+    const sph_param_value huge_spacing = {"spacing", DBL_MAX}; /* rho0 sp gap = inf: the wall particles' mass (found by fuzz_world) */
+    d.wall_params = &huge_spacing;
+    d.n_wall_params = 1;
     expect_refused(&d, "would have a mass of inf", "wall particle mass overflows");
     d = t.def;
     d.gravity[0] = d.gravity[1] = -1e308; /* |g| = inf, so the default c is too */

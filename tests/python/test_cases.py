@@ -1,13 +1,16 @@
 """Case building, validation and TOML, all in Python before any world exists."""
 import dataclasses
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import sphwall
-from sphwall import Case, FluidBlock, Wall, martin_moyce
-from sphwall.cases import library_defaults
+from sphwall import Case, FluidBlock, Simulation, Wall, martin_moyce
+from sphwall.cases import library_defaults, wall_method_params
+from sphwall.errors import InvalidInput
 
 from conftest import W0, small_column
 
@@ -195,26 +198,96 @@ density = "uniform"
     assert isinstance(case.walls[0], Wall)
 
 
-# sph_world_def fields that a Case fills from elsewhere than Solver
-_NOT_SOLVER = {"dim", "d0", "walls", "n_walls", "n_particles", "pos", "vel", "rho", "cookie"}
+# sph_world_def fields that a Case fills from elsewhere than Solver's plain fields
+# (wall_params from Solver.wall_params, the [solver.<method>] tables)
+_NOT_SOLVER = {"dim", "d0", "walls", "n_walls", "n_particles", "pos", "vel", "rho", "cookie", "wall_params",
+               "n_wall_params"}
 
 
 def test_solver_mirrors_every_def_field():
     # A field added to sph_world_def fails here until it gets its line in Solver.
     def_fields = {name for name, _ in sphwall.ffi.typeof("sph_world_def").fields}
-    solver_fields = {f.name for f in dataclasses.fields(sphwall.Solver)}
+    solver_fields = {f.name for f in dataclasses.fields(sphwall.Solver)} - {"wall_params"}
     assert solver_fields <= def_fields
     assert def_fields - solver_fields == _NOT_SOLVER
 
 
 def test_solver_values_reach_the_def_and_come_back():
-    solver = small_column(cfl=0.15, integrator="predictor-corrector", wall_pressure="joukowsky-hl",
+    solver = small_column(cfl=0.15, integrator="predictor-corrector", nondiscrete={"pressure": "joukowsky-hl"},
                           gravity=(0.5, -9.0), domain_lo=(-1.0, -1.0), domain_hi=(1.0, 2.0)).resolved().solver
     d = sphwall.lib.sph_default_world_def()
     keep = []
     solver.apply(d, keep)
-    back = {f.name: f.metadata["kind"].from_def(d, f.name) for f in dataclasses.fields(sphwall.Solver)}
+    plain = [f for f in dataclasses.fields(sphwall.Solver) if f.name != "wall_params"]
+    back = {f.name: f.metadata["kind"].from_def(d, f.name) for f in plain}
+    params = {p.name: p for p in wall_method_params()["nondiscrete"]}
+    names = [sphwall.ffi.string(d.wall_params[k].name).decode() for k in range(d.n_wall_params)]
+    back["nondiscrete"] = {n: params[n].from_library(d.wall_params[k].value) for k, n in enumerate(names)}
     expected = dict(solver.items())
     for key in ("gravity", "domain_lo", "domain_hi"):
         expected[key] = tuple(expected[key]) + (0.0,) * (3 - len(expected[key]))
     assert back == expected
+    assert back["nondiscrete"] == {"eps": 0.1, "pressure": "joukowsky-hl", "renormalise": True}
+
+
+def test_wall_method_tables():
+    # [solver.<method>]: each method's own parameters, checked against the library's list
+    text = small_column(wall="repulsive").to_toml().replace("[run]", "[solver.repulsive]\nspacing = 0.25\n\n"
+                                                                      "[solver.dynamic]\nlayers = 3\n\n[run]")
+    case = Case.from_toml(text)
+    assert case.solver.wall_params == {"repulsive": {"spacing": 0.25}, "dynamic": {"layers": 3}}
+    assert Case.from_toml(case.to_toml()) == case
+    sim = Simulation(case, n_threads=1)
+    assert sim.wall_params == {"spacing": 0.25, "coef": 0.01}  # the table of the method in use, defaults filled
+    assert sim.particle_count - sim.fluid_count > 0
+    assert case.resolved().solver.wall_params["repulsive"] == {"spacing": 0.25, "coef": 0.01}
+    assert Simulation(dataclasses.replace(case, solver=dataclasses.replace(
+        case.solver, wall_method="dynamic")), n_threads=1).wall_params == {"layers": 3, "spacing": 1.0}
+
+
+@pytest.mark.parametrize(
+    "table, field, why",
+    [
+        ("[solver.repulsive]\nspacing = 0.01", "solver.repulsive.spacing", ">= 0.05 d0"),
+        ("[solver.dynamic]\nlayers = 2.5", "solver.dynamic.layers", "integer"),
+        ("[solver.dynamic]\nlayers = 17", "solver.dynamic.layers", "<= 16"),
+        ("[solver.nondiscrete]\npressure = \"printed\"", "solver.nondiscrete.pressure", "joukowsky-hl"),
+        ("[solver.nondiscrete]\nrenormalise = 2", "solver.nondiscrete.renormalise", "true or false"),
+        ("[solver.repulsive]\nspacnig = 0.5", "solver.repulsive.spacnig", "its parameters: spacing, coef"),
+        ("[solver.repulsive]\nspacing = nan", "solver.repulsive.spacing", "finite"),
+    ],
+)
+def test_bad_wall_method_parameter_names_the_field(table, field, why):
+    text = small_column().to_toml().replace("[run]", table + "\n\n[run]")
+    with pytest.raises(ValueError) as e:
+        Case.from_toml(text)
+    assert str(e.value).startswith(field + " = ") and why in str(e.value)
+
+
+@pytest.mark.parametrize("old, new", [("repulsive_spacing", "[solver.repulsive] spacing"),
+                                      ("wall_renormalise", "[solver.nondiscrete] renormalise"),
+                                      ("dynamic_layers", "[solver.dynamic] layers")])
+def test_an_old_flat_key_names_its_new_place(old, new):
+    data = Case.from_toml(small_column().to_toml()).to_dict()
+    data["solver"][old] = 1
+    with pytest.raises(ValueError, match=re.escape(new)):
+        Case.from_dict(data)
+
+
+def test_the_library_checks_wall_parameters_too():
+    # Simulation.from_arrays checks nothing in Python: the library's own message names the parameter
+    case = small_column()
+    pos, _, _ = case.particles()
+    with pytest.raises(InvalidInput, match=r"repulsive.spacing = 0.01 must be finite and >= 0.05 \(in d0\)"):
+        Simulation.from_arrays(pos, d0=case.d0, walls=case.walls, wall_method="repulsive", repulsive={"spacing": 0.01})
+    with pytest.raises(InvalidInput, match="'spacnig' is not a parameter of wall method 'repulsive'"):
+        Simulation.from_arrays(pos, d0=case.d0, walls=case.walls, wall_method="repulsive", repulsive={"spacnig": 0.5})
+
+
+def test_wall_methods_page_is_up_to_date():
+    # docs/wall-methods.md is written from the library: `sphwall methods --markdown > docs/wall-methods.md`
+    from sphwall.cli import methods_markdown
+    from sphwall.simulation import wall_methods
+
+    page = Path(__file__).resolve().parents[2] / "docs" / "wall-methods.md"
+    assert page.read_text() == methods_markdown(wall_methods()), "run: sphwall methods --markdown > " + str(page)

@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 
 import sphwall
 from sphwall import Case, SphError, Simulation
+from sphwall.cases import wall_method_params
 
 from conftest import small_column
 
@@ -44,9 +45,12 @@ floats = st.one_of(
     st.sampled_from([0.0, -0.0, 1e-300, 5e-324, 1e300, -1e300, 1e308, 0.001143, 0.05715, 0.01, 1.0, -9.81]),
 )
 ints = st.one_of(st.integers(-2**63, 2**63 - 1), st.integers(-3, 200))
-scalars = st.one_of(floats, ints, st.booleans(), st.text(max_size=12),
-                    st.sampled_from(["nondiscrete", "repulsive", "dynamic", "verlet", "predictor-corrector",
-                                     "eddy", "laminar-sps", "joukowsky", "hydrostatic", "uniform"]))
+# Every wall method, and every choice of its parameters, as the library lists them:
+# a method added to the library is fuzzed here without a line changed.
+WALL_PARAMS = wall_method_params()
+NAMES = [*WALL_PARAMS, *(c for ps in WALL_PARAMS.values() for p in ps for c in p.choices),
+         "verlet", "predictor-corrector", "eddy", "laminar-sps", "hydrostatic", "uniform"]
+scalars = st.one_of(floats, ints, st.booleans(), st.text(max_size=12), st.sampled_from(NAMES))
 toml_values = st.recursive(
     scalars,
     lambda inner: st.one_of(st.lists(inner, max_size=4),
@@ -62,7 +66,7 @@ points = st.one_of(st.lists(floats, min_size=2, max_size=2), toml_values)
 BASE = small_column().to_dict()
 
 SECTIONS = {
-    "solver": [f.name for f in dataclasses.fields(sphwall.Solver)],
+    "solver": [f.name for f in dataclasses.fields(sphwall.Solver) if f.name != "wall_params"] + list(WALL_PARAMS),
     "run": ["until", "every", "snapshot_every", "checkpoint_every", "max_steps"],
     "probes": ["origin_x", "height_x", "height_half_width"],
 }
@@ -75,8 +79,18 @@ TOP_KEYS = ["name", "d0", "info", "walls", "blocks", "solver", "run", "probes"]
 def edited_cases(draw) -> dict:
     data = copy.deepcopy(BASE)
     for _ in range(draw(st.integers(1, 6))):
-        where = draw(st.sampled_from(["top", "solver", "run", "probes", "wall", "block", "remove", "extra"]))
-        if where == "top":
+        where = draw(st.sampled_from(["top", "solver", "run", "probes", "wall", "block", "remove", "extra",
+                                      "method"]))
+        if where == "method":
+            # a wall method's own table: one of its parameters, or an unknown one
+            method = draw(st.sampled_from(list(WALL_PARAMS)))
+            solver = data.get("solver")
+            if isinstance(solver, dict) and isinstance(solver.setdefault(method, {}), dict):
+                names = [p.name for p in WALL_PARAMS[method]] + ["bogus"]
+                solver[method][draw(st.sampled_from(names))] = draw(toml_values)
+                if draw(st.booleans()):
+                    solver["wall_method"] = method
+        elif where == "top":
             data[draw(st.sampled_from(TOP_KEYS))] = draw(toml_values)
         elif where in SECTIONS:
             table = data.get(where)
@@ -196,6 +210,7 @@ def test_more_particles_than_an_int_is_refused():  # P3: was accepted
 
 
 def test_a_softening_of_zero_is_refused_by_the_loader():  # P4: was refused only by the library
-    for field in ("visc_eps", "wall_eps"):
-        with pytest.raises(ValueError, match=f"solver.{field}"):
-            Case.from_dict(_with(**{f"solver__{field}": 0.0}))
+    with pytest.raises(ValueError, match="solver.visc_eps"):
+        Case.from_dict(_with(solver__visc_eps=0.0))
+    with pytest.raises(ValueError, match="solver.nondiscrete.eps"):
+        Case.from_dict(_with(solver__nondiscrete={"eps": 0.0}))

@@ -9,7 +9,7 @@
  *
  * Equation numbers "Eq. N" refer to Petkovsek, Dzebo, Cetina, Zagar (2010),
  * "Application of Non-Discrete Boundaries with Friction to Smoothed Particle
- * Hydrodynamics", J. Mech. Eng. 56; see shared/docs/METHOD.md.
+ * Hydrodynamics", J. Mech. Eng. 56; docs/method.md restates the method.
  */
 #ifndef SPH_SPH_H
 #define SPH_SPH_H
@@ -19,7 +19,7 @@
 
 /* The version: changed whenever results change, even in the last bits (a sweep's keys hold it). */
 #define SPH_VERSION_MAJOR 0
-#define SPH_VERSION_MINOR 3
+#define SPH_VERSION_MINOR 4
 #define SPH_VERSION_PATCH 0
 /* Set by sph_default_world_def; a def that skipped it is refused. */
 #define SPH_DEF_COOKIE 1397770308
@@ -46,12 +46,32 @@ typedef enum sph_viscosity {
     SPH_VISCOSITY_LAMINAR_SPS = 3 /* laminar + SPS turbulence (Dalrymple & Rogers 2006), as the paper's SPHysics runs */
 } sph_viscosity;
 
-/* The wall-pressure closure of the non-discrete wall (Eq. 13, see METHOD.md:
- * the printed c*v_p/l is not a pressure). */
-typedef enum sph_wall_pressure {
-    SPH_WALL_PRESSURE_JOUKOWSKY = 0,   /* P_b = max(0, P_i, rho_i c v_p) (default) */
-    SPH_WALL_PRESSURE_JOUKOWSKY_HL = 1 /* P_b = max(0, P_i, rho_i c v_p h / l) */
-} sph_wall_pressure;
+/* A wall method's parameters are its own: it lists them (sph_wall_method_param)
+ * with their defaults, ranges and units, and a def sets them by name
+ * (sph_world_def.wall_params). A choice or flag is set as its index (0, 1, ...). */
+typedef enum sph_param_kind {
+    SPH_PARAM_REAL = 0,  /* a real number */
+    SPH_PARAM_INT = 1,   /* a whole number */
+    SPH_PARAM_FLAG = 2,  /* 0 or 1 */
+    SPH_PARAM_CHOICE = 3 /* the index of one of `choices` */
+} sph_param_kind;
+
+typedef struct sph_param_info {
+    const char *name;     /* e.g. "spacing"; a case file sets it as [solver.<method>] spacing = ... */
+    sph_param_kind kind;
+    double default_value;
+    double min, max;      /* the allowed range, inclusive unless min_exclusive */
+    int min_exclusive;    /* 1: the value must exceed min */
+    const char *unit;     /* "m/s", "d0", "h", ...; "" for a pure number */
+    const char *choices;  /* SPH_PARAM_CHOICE: the names of 0, 1, ... separated by '|'; "" otherwise */
+    const char *doc;      /* one line */
+} sph_param_info;
+
+/* One parameter of the def's wall method, by name. */
+typedef struct sph_param_value {
+    const char *name;
+    double value;
+} sph_param_value;
 
 typedef enum sph_field {
     SPH_FIELD_X = 0, SPH_FIELD_Y = 1, SPH_FIELD_Z = 2,    /* position [m] */
@@ -110,16 +130,9 @@ typedef struct sph_world_def {
     const char *wall_method;        /* a name from sph_wall_method_name(); default "nondiscrete" */
     const sph_wall_segment *walls;  /* the walls, copied at creation */
     int n_walls;
-    double wall_eps;                /* non-discrete wall: l -> sqrt(l^2 + (wall_eps h)^2) in 1/l; default 0.1 */
-    sph_wall_pressure wall_pressure;/* non-discrete wall: closure of Eq. 13; default JOUKOWSKY */
-    int wall_renormalise;           /* non-discrete wall: 1 = divide the particle's sums by gamma, the
-                                       kernel's fluid-side fraction (Ferrand et al. 2013); default 1;
-                                       0 = as printed (paper): a still tank circulates along side walls */
-
-    double repulsive_spacing; /* repulsive wall: particle spacing along the wall, in d0 (>= 0.05); default 0.5 */
-    double repulsive_coef; /* repulsive wall: A = repulsive_coef c^2 / h (Monaghan & Kos 1999); default 0.01 */
-    int dynamic_layers;    /* dynamic wall: layers of wall particles, staggered; default 2 */
-    double dynamic_spacing;/* dynamic wall: spacing along the wall, in d0 (>= 0.05; layers d0/2 apart); default 1 */
+    const sph_param_value *wall_params; /* parameters of wall_method by name (sph_wall_method_param), copied
+                                           at creation; one not given keeps its default, an unknown one is refused */
+    int n_wall_params;
 
     int n_particles;       /* fluid particles; required > 0 */
     const double *pos;     /* n_particles * dim, interleaved (x0, y0, x1, y1, ...) [m]; required */
@@ -140,10 +153,10 @@ typedef struct sph_diagnostics {
 
 /* The stages of a step, timed by the world itself. */
 typedef enum sph_stage {
-    SPH_STAGE_NEIGHBOURS = 0, /* particle box, cell list, Eq. 7 pressures, packed copy */
+    SPH_STAGE_NEIGHBOURS = 0, /* particle box, cell list, Eq. 7 pressures, the wall's before_rates, packed copy */
     SPH_STAGE_FLUID = 1,      /* particle-particle rates, Eqs. 8-10, 16 */
-    SPH_STAGE_WALL = 2,       /* the wall method's hooks */
-    SPH_STAGE_INTEGRATE = 3,  /* renormalisation, gravity, time step, integrator update */
+    SPH_STAGE_WALL = 2,       /* the wall method's rate hooks (add_rates, after_rates) */
+    SPH_STAGE_INTEGRATE = 3,  /* gravity, time step, integrator update, the wall method's update */
     SPH_STAGE_CHECK = 4       /* blow-up checks */
 } sph_stage;
 
@@ -225,6 +238,12 @@ const char *sph_stage_name(sph_stage stage); /* "neighbours", "fluid", ...; NULL
 int sph_wall_method_count(void);
 const char *sph_wall_method_name(int index);  /* NULL when out of range */
 const char *sph_wall_method_doc(int index);   /* one line; NULL when out of range */
+/* The parameters of wall method `method`: count (0 when out of range) and the
+ * k-th one's description (NULL when out of range), owned by the library. */
+int sph_wall_method_param_count(int method);
+const sph_param_info *sph_wall_method_param(int method, int k);
+/* The value a world uses for a parameter of its wall method. */
+sph_status sph_world_wall_param(const sph_world *world, const char *name, double *value);
 
 /* Cubic spline kernel (Monaghan & Lattanzio 1985), support 2h, dim 2 or 3.
  * Returns NaN for another dim or h <= 0. */
