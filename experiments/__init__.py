@@ -1,9 +1,10 @@
-"""The paper reproduction: the Martin & Moyce (1952) collapse of Figs. 2-4 of
-Petkovsek et al. (2010) with the three wall methods, against the measurements.
+"""The paper's studies (Petkovsek et al. 2010), each a module that runs it and
+one that writes its report from the runs only; `python -m experiments STUDY`
+(__main__) runs a study, then writes its report.
 
-    martin_moyce   the runs: what is run (Experiment), and one run, resumable (run)
-    reference      the measured points in reference_data/
-    analysis       errors against the measurements
-    report         tables and figures in reports/martin_moyce/
-    reproduce      `make report`: every run (two at a time), then the report
+    martin_moyce, martin_moyce_report   Figs. 2-4: the collapse with each wall method (reports/martin_moyce)
+    artefacts, artefacts_report         Figs. 5-7: the wall artefacts measured (reports/artefacts)
+    calibration, calibration_report     Figs. 8-10: np, b and the calibration of b (reports/calibration)
+    folder_runs                         runs in folders of their own: result.json, locks, the pool
+    reference, analysis                 the measured points, and errors against them
 """

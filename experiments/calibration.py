@@ -3,7 +3,7 @@ particle number np (Fig. 8) and to the wall roughness b of Eq. 14 (Fig. 9),
 and the calibration of b against np (Fig. 10), on the sweep runner
 (sphwall.sweep) with its results in one SQLite store.
 
-    python -m experiments.calibration [--grid report|full] [--jobs N] [--threads N] [--scheduler ADDR]
+    python -m experiments calibration [--grid report|full] [--jobs N] [--threads N] [--scheduler ADDR]
 
 Every run is the Martin & Moyce collapse with the non-discrete wall (Table 1:
 a = b = 0.01 unless b is what varies, Verlet), W0 = 2.25 in, np particles in
@@ -21,19 +21,14 @@ results, so rerunning it after a kill replays the stored runs and goes on.
 """
 from __future__ import annotations
 
-import argparse
 import math
-import os
-import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Generator
 
 import numpy
 
-import sphwall
-from sphwall.checkpoint import read_checkpoint
+from sphwall.driver import Columns, Plan, drive, resume_or_start
 from sphwall.sweep import ResultStore, point_key, run_sweep
 
 from . import martin_moyce as mm
@@ -98,43 +93,26 @@ def collapse(params: dict, n_threads: int, workdir: str | None) -> dict:
     exp = experiment(params)
     case = exp.case(n_threads=n_threads)
     ckpt = Path(workdir) / "checkpoint.npz" if workdir else None
-    cols = {"T": [], "Z": [], "H": [], "step": []}
-    if ckpt is not None and ckpt.exists():
-        sim, prog = read_checkpoint(ckpt, n_threads=n_threads)
-        cols = {k: list(prog[k]) for k in cols}
-        cpu_before = float(prog["cpu_s"])
+    start = resume_or_start(case, ckpt, n_threads=n_threads)
+    cpu_before = float(start.progress["cpu_s"]) if start.resumed else 0.0
+    cols = Columns({"T": "T", "Z": "Z", "H": exp.height_column, "step": "step"})
+
+    def near_the_wall(row):
+        return f"front at Z = {row['Z']:.3f}, one W0 from the downstream wall" if row["Z"] >= exp.z_stop() else ""
+
+    outcome = drive(start, Plan(case.run.until, mm.ROW_EVERY, CHECKPOINT_EVERY), row=lambda sim: mm.probe(sim, exp),
+                    rows=cols, checkpoint=ckpt, checkpoint_extra=lambda spent: {"cpu_s": cpu_before + spent.cpu_s},
+                    stop=near_the_wall)
+    sim = start.sim
+    if outcome.status == "failed":
+        stop, end = "blow-up", "blow-up"
+    elif outcome.stop:
+        stop, end = outcome.stop, "wall"
     else:
-        sim, cpu_before = sphwall.Simulation(case), 0.0
-    c0 = time.process_time()
-
-    def record():
-        row = mm.probe(sim, exp)
-        for k, col in (("T", "T"), ("Z", "Z"), ("H", exp.height_column), ("step", "step")):
-            cols[k].append(row[col])
-        return row
-
-    status, stop, end, message = "finished", "", "", ""
-    t_end = case.run.until
-    if not cols["T"]:
-        record()
-    while True:
-        try:
-            sim.advance(t_end, mm.ROW_EVERY - sim.step_count % mm.ROW_EVERY)
-        except sphwall.SphError as e:
-            status, stop, end, message = "failed", "blow-up", "blow-up", e.message
-            break
-        row = record()
-        if sim.time >= t_end:
-            stop, end = f"T = {row['T']:.3f} >= T_end", "T_end"
-            break
-        if row["Z"] >= exp.z_stop():
-            stop, end = f"front at Z = {row['Z']:.3f}, one W0 from the downstream wall", "wall"
-            break
-        if ckpt is not None and sim.step_count % CHECKPOINT_EVERY == 0:
-            sim.checkpoint(ckpt, cpu_s=cpu_before + time.process_time() - c0, **cols)
-    return {"status": status, "stop": stop, "end": end, "message": message, "steps": sim.step_count, "T_last": cols["T"][-1],
-            "fluid_particles": sim.fluid_count, "d0": sim.case.d0, "cpu_s": cpu_before + time.process_time() - c0,
-            "series": cols}
+        stop, end = f"T = {cols.data['T'][-1]:.3f} >= T_end", "T_end"
+    return {"status": outcome.status, "stop": stop, "end": end, "message": outcome.message, "steps": sim.step_count,
+            "T_last": cols.data["T"][-1], "fluid_particles": sim.fluid_count, "d0": sim.case.d0,
+            "cpu_s": cpu_before + outcome.spent.cpu_s, "series": cols.data}
 
 
 # ----------------------------------------------------------------------------
@@ -297,36 +275,3 @@ def calibrate(g: dict, store: ResultStore, *, run: bool = True, jobs=None, threa
                 results[(n2, np_)] = done.value
         wanted = nxt
     return results
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m experiments.calibration", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--grid", choices=sorted(GRIDS), default="report", help="which grid (default: report)")
-    p.add_argument("--jobs", type=int, default=None, help="runs at a time (default: one a core)")
-    p.add_argument("--threads", type=int, default=None, help="OpenMP threads per run (default: fill the cores)")
-    p.add_argument("--scheduler", default=None, help="a Dask scheduler address: run on that cluster")
-    p.add_argument("--store", type=Path, default=STORE, help=f"result store (default {STORE.relative_to(mm.ROOT)})")
-    p.add_argument("--out", type=Path, default=None, help="report folder (default reports/calibration)")
-    p.add_argument("--report-only", action="store_true", help="only write the report from the store")
-    args = p.parse_args(argv)
-    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-    from . import calibration_report
-
-    g = GRIDS[args.grid]
-    with ResultStore(args.store) as store:
-        if not args.report_only:
-            t0 = time.perf_counter()
-            calibrate(g, store, jobs=args.jobs, threads=args.threads, scheduler=args.scheduler)
-            print(f"calibration runs done in {time.perf_counter() - t0:.0f} s (this invocation)", file=sys.stderr)
-        out = calibration_report.write_report(store, args.grid, args.out or calibration_report.OUT)
-    print(f"report written to {out}", file=sys.stderr)
-    return 0
-
-
-if __name__ == "__main__":
-    # run as experiments.calibration, not __main__: the pool's workers and the
-    # Dask cluster import the task from there
-    from experiments import calibration
-
-    sys.exit(calibration.main())

@@ -30,10 +30,11 @@ from sphwall.sweep import ResultStore, task_name  # noqa: E402
 
 from . import calibration as cal  # noqa: E402
 from . import martin_moyce as mm  # noqa: E402
+from .folder_runs import ROOT, source_state  # noqa: E402
 from .reference import points, sources  # noqa: E402
-from .report import fmt, markdown  # noqa: E402
+from .martin_moyce_report import fmt, markdown  # noqa: E402
 
-OUT = mm.ROOT / "reports" / "calibration"
+OUT = ROOT / "reports" / "calibration"
 N2_COLOURS = {1: "tab:blue", 2: "tab:orange"}
 
 
@@ -238,7 +239,7 @@ def _fit_sentence(fit: pandas.DataFrame, table: pandas.DataFrame) -> str:
 
 
 def readme(g, grid, ev, table, fit, residuals, f8, f9) -> str:
-    src = mm.source_state()
+    src = source_state()
     total_cpu = float(ev["cpu_s"].sum()) if not ev.empty else 0.0
     cal_cols = ["n2", "np", "nx", "state", "b_best", "b_lo", "b_hi", "b_best_run", "rms_best_run", "runs"]
     tshow = table[[c for c in cal_cols if c in table]].copy()
@@ -257,7 +258,7 @@ def readme(g, grid, ev, table, fit, residuals, f8, f9) -> str:
     ranges = {n2: ev[ev.n2 == n2][["T_lo", "T_hi", "n_points"]].dropna().head(1) for n2 in g["calib_n2"]}
     w = [
         "# Sensitivity to np and b, and the calibration of b (Figs. 8–10)\n",
-        f"Made by `python -m experiments.calibration --grid {grid}` (`make report` runs the `report` grid, "
+        f"Made by `python -m experiments calibration --grid {grid}` (`make report` runs the `report` grid, "
         "`make report-full` the `full` one) from the sweep store `experiments/runs/calibration.sqlite`. "
         f"**This report is of the `{grid}` grid.** Code: commit `{src['commit'][:12]}`, libsph sources "
         f"`{src['solver_sha']}`{' (tree changed since the commit)' if src['tree_changed'] else ''}, "

@@ -16,26 +16,19 @@ from it (bitwise as if never stopped); one without either starts over.
 """
 from __future__ import annotations
 
-import csv
 import dataclasses
-import fcntl
 import hashlib
-import json
 import math
-import os
-import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy
-from tqdm import tqdm
 
 import sphwall
-from sphwall.checkpoint import read_checkpoint
+from sphwall.driver import AtTimes, Bar, CsvRows, Plan, drive, resume_or_start
 
-ROOT = Path(__file__).resolve().parents[1]
-RUNS = ROOT / "experiments" / "runs"
+from .folder_runs import RUNS, extension_sha, read_result, run_locked, source_state, write_result
 
 G = 9.81  # the library's default |g| [m/s^2]
 W0 = sphwall.cases.MM_WIDTH  # column width a = 2.25 in [m]
@@ -171,64 +164,6 @@ SERIES = ["step", "t", "T", "dt", "Z", "H_wall", "H_off3", "front", "mass", "kin
           "total", "max_speed"]
 
 
-def source_state() -> dict:
-    """The code a run uses: the commit, whether the tree differs from it where it
-    matters, the hash of libsph's sources, and the hash of the extension module
-    this process loaded (the build that actually runs)."""
-    def git(*args):
-        try:
-            return subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True, timeout=20).stdout.strip()
-        except (OSError, subprocess.SubprocessError):
-            return ""
-
-    h = hashlib.sha256()
-    for p in sorted((ROOT / "libsph").glob("**/*.[ch]")):
-        if "tests" not in p.parts and "bench" not in p.parts:
-            h.update(p.relative_to(ROOT).as_posix().encode() + b"\0" + p.read_bytes())
-    changed = git("status", "--porcelain", "--", "libsph/src", "libsph/include", "bindings", "experiments",
-                  "pyproject.toml", "setup.py")
-    return {"commit": git("rev-parse", "HEAD") or "unknown", "solver_sha": h.hexdigest()[:12],
-            "tree_changed": bool(changed), "library": sphwall.version(), "extension_sha": _extension_sha()}
-
-
-_EXTENSION_SHA = None
-
-
-def _extension_sha() -> str:
-    global _EXTENSION_SHA
-    if _EXTENSION_SHA is None:  # once per process: the file as it was when this process loaded it
-        from sphwall import _sph
-
-        _EXTENSION_SHA = hashlib.sha256(Path(_sph.__file__).read_bytes()).hexdigest()[:12]
-    return _EXTENSION_SHA
-
-
-class _Series:
-    """series.csv, one row at a time, flushed: a killed run loses nothing it wrote."""
-
-    def __init__(self, path: Path, keep_until_step: int | None):
-        rows = []
-        if keep_until_step is not None and path.exists():
-            with open(path, newline="") as f:
-                for r in list(csv.reader(f))[1:]:
-                    # up to the checkpoint's step; a row cut short by a kill ends it too
-                    if len(r) != len(SERIES) or int(r[0]) > keep_until_step:
-                        break
-                    rows.append(r)
-        self.f = open(path, "w", newline="")
-        self.w = csv.writer(self.f, lineterminator="\n")
-        self.w.writerow(SERIES)
-        self.w.writerows(rows)
-        self.f.flush()
-
-    def write(self, row: dict) -> None:
-        self.w.writerow([row["step"]] + [f"{row[k]:.10g}" for k in SERIES[1:]])
-        self.f.flush()
-
-    def close(self) -> None:
-        self.f.close()
-
-
 def probe(sim: sphwall.Simulation, exp: Experiment) -> dict:
     d0 = sim.case.d0
     d = sim.diagnostics()
@@ -242,15 +177,8 @@ def probe(sim: sphwall.Simulation, exp: Experiment) -> dict:
     return row
 
 
-def _write_json(path: Path, data: dict) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
-    os.replace(tmp, path)
-
-
 def load_result(exp: Experiment, root: Path = RUNS) -> dict | None:
-    p = exp.folder(root) / "result.json"
-    return json.loads(p.read_text()) if p.exists() else None
+    return read_result(exp.folder(root))
 
 
 def run(exp: Experiment, root: Path = RUNS, *, n_threads: int = 1, progress: bool = True, position: int = 0,
@@ -264,87 +192,51 @@ def run(exp: Experiment, root: Path = RUNS, *, n_threads: int = 1, progress: boo
                       lambda: _run(exp, out, n_threads, progress, position, checkpoint_every, source or source_state()))
 
 
-def run_locked(out: Path, load, go) -> dict:
-    """load() if the run in folder `out` has a result, else go() under the
-    folder's lock: two processes never run the same folder."""
-    done = load()
-    if done is not None:
-        return done
-    out.mkdir(parents=True, exist_ok=True)
-    with open(out / ".lock", "w") as lock:
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            raise RuntimeError(f"{out} is being run by another process") from None
-        return load() or go()
-
-
 def _run(exp, out, n_threads, progress, position, checkpoint_every, source) -> dict:
-    source = {**source, "extension_sha": _extension_sha()}  # the build this process loaded
+    source = {**source, "extension_sha": extension_sha()}  # the build this process loaded
     ckpt = out / "checkpoint.npz"
     case = exp.case(n_threads=n_threads)
-    if ckpt.exists():
-        sim, prog = read_checkpoint(ckpt, n_threads=n_threads)
-        series = _Series(out / "series.csv", keep_until_step=sim.step_count)
-    else:
-        sim, prog = sphwall.Simulation(case), {"wall_s": 0.0, "cpu_s": 0.0, "segments": []}
+    start = resume_or_start(case, ckpt, n_threads=n_threads)
+    if not start.resumed:
         case.resolved().save(out / "case.toml")
-        series = _Series(out / "series.csv", keep_until_step=None)
-    segments = [list(s) for s in prog["segments"]]
-    wall_before, cpu_before = float(prog["wall_s"]), float(prog["cpu_s"])
-    t0, c0, start = time.perf_counter(), time.process_time(), time.time()
-    status, reason, message = "finished", "", ""
-    t_end = case.run.until
-    bar = tqdm(total=exp.t_end, initial=round(sim.time * exp.time_scale(), 3), position=position, leave=False,
-               desc=exp.name, unit="T", disable=not progress, dynamic_ncols=True, mininterval=1.0,
-               bar_format="{desc} {percentage:3.0f}%|{bar}| T {n:.2f}/{total:.3g} [{elapsed}<{remaining}]{postfix}")
+    before = start.progress or {"wall_s": 0.0, "cpu_s": 0.0, "segments": []}
+    segments = [list(s) for s in before["segments"]]
+    began = time.time()
+    scale = exp.time_scale()
 
     # Each segment (a start or a resume): its start and end times [unix s] and the code it ran.
-    def progress_table():
-        return {"wall_s": wall_before + time.perf_counter() - t0, "cpu_s": cpu_before + time.process_time() - c0,
-                "segments": segments + [[start, time.time(), source["solver_sha"], source["extension_sha"]]]}
+    def progress_table(spent):
+        return {"wall_s": float(before["wall_s"]) + spent.wall_s, "cpu_s": float(before["cpu_s"]) + spent.cpu_s,
+                "segments": segments + [[began, time.time(), source["solver_sha"], source["extension_sha"]]]}
 
-    def snapshot(T):
-        path = out / f"snap_T{T:g}.npz"
-        if not path.exists():
-            nf = sim.fluid_count
-            numpy.savez_compressed(path, T=sim.time * exp.time_scale(), t=sim.time, x=sim.x[:nf].astype(numpy.float32),
-                                   y=sim.y[:nf].astype(numpy.float32), wall_x=sim.x[nf:].astype(numpy.float32),
-                                   wall_y=sim.y[nf:].astype(numpy.float32))
+    def positions(sim, f):
+        nf = sim.fluid_count
+        numpy.savez_compressed(f, T=sim.time * scale, t=sim.time, x=sim.x[:nf].astype(numpy.float32),
+                               y=sim.y[:nf].astype(numpy.float32), wall_x=sim.x[nf:].astype(numpy.float32),
+                               wall_y=sim.y[nf:].astype(numpy.float32))
 
-    try:
-        if sim.step_count == 0:
-            series.write(probe(sim, exp))
-        while True:
-            s = sim.step_count
-            try:
-                sim.advance(t_end, ROW_EVERY - s % ROW_EVERY)
-            except sphwall.SphError as e:
-                status, reason, message = "failed", "blow-up", e.message
-                break
-            row = probe(sim, exp)
-            series.write(row)
-            bar.set_postfix_str(f"Z {row['Z']:.2f}", refresh=False)
-            bar.update(round(row["T"], 3) - bar.n)
-            for T in SNAPSHOT_T:
-                if row["T"] >= T:
-                    snapshot(T)
-            if sim.time >= t_end:
-                reason = f"T = {row['T']:.3f} >= T_end = {exp.t_end:g}"
-                break
-            if row["Z"] >= exp.z_stop():
-                reason = f"front at Z = {row['Z']:.3f} >= {exp.z_stop():g}, one W0 from the downstream wall"
-                break
-            if sim.step_count % checkpoint_every == 0:
-                sim.checkpoint(ckpt, **progress_table())
-    finally:
-        bar.close()
-        series.close()
-    prog = progress_table()
+    def near_the_wall(row):
+        if row["Z"] >= exp.z_stop():
+            return f"front at Z = {row['Z']:.3f} >= {exp.z_stop():g}, one W0 from the downstream wall"
+        return ""
+
+    bar = Bar(exp.name, "T", scale, position, leave=False, postfix=lambda sim, row: f"Z {row['Z']:.2f}" if row else "")
+    outcome = drive(start, Plan(case.run.until, ROW_EVERY, checkpoint_every), row=lambda sim: probe(sim, exp),
+                    rows=CsvRows(out / "series.csv", SERIES, float_format=".10g", line_end="\n"),
+                    snapshots=AtTimes(SNAPSHOT_T, lambda T: out / f"snap_T{T:g}.npz", positions, scale=scale,
+                                      at_rows=True),
+                    checkpoint=ckpt, checkpoint_extra=progress_table, stop=near_the_wall,
+                    bar=bar if progress else None)
+    sim = start.sim
+    if outcome.status == "failed":
+        reason = "blow-up"
+    else:
+        reason = outcome.stop or f"T = {sim.time * scale:.3f} >= T_end = {exp.t_end:g}"
+    prog = progress_table(outcome.spent)
     result = {
-        "name": exp.name, "key": exp.key(), "experiment": dataclasses.asdict(exp), "status": status,
-        "stop": reason, "message": message, "steps": sim.step_count, "t": sim.time,
-        "T": sim.time * exp.time_scale(), "wall_s": prog["wall_s"], "cpu_s": prog["cpu_s"],
+        "name": exp.name, "key": exp.key(), "experiment": dataclasses.asdict(exp), "status": outcome.status,
+        "stop": reason, "message": outcome.message, "steps": sim.step_count, "t": sim.time,
+        "T": sim.time * scale, "wall_s": prog["wall_s"], "cpu_s": prog["cpu_s"],
         "segments": prog["segments"],
         "n_threads": sim.thread_count, "fluid_particles": sim.fluid_count,
         "wall_particles": sim.particle_count - sim.fluid_count, "d0": sim.case.d0, "h": sim.h,
@@ -352,7 +244,7 @@ def _run(exp, out, n_threads, progress, position, checkpoint_every, source) -> d
         # a run resumed under other code than it started with says so
         "same_code_throughout": len({(x[2], x[3]) for x in prog["segments"]}) == 1,
     }
-    _write_json(out / "result.json", result)
+    write_result(out, result)
     ckpt.unlink(missing_ok=True)
     return result
 

@@ -25,14 +25,14 @@ $(REPORT_STAMP): pyproject.toml | $(PY_STAMP)
 	touch $@
 
 report: setup $(REPORT_STAMP)
-	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments.reproduce --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
-	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments.artefacts --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
-	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments.calibration --grid report --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
+	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments martin_moyce --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
+	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments artefacts --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
+	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments calibration --grid report --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
 
 # Figs. 8-10 on the full grid (np to 40,000 in the calibration, 80,000 in Fig. 8: about a
 # day of one core); the runs of the smaller grid are in the same store and are not redone.
 report-full: report
-	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments.calibration --grid full --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
+	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments calibration --grid full --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
 
 report-clean:
 	rm -rf experiments/runs

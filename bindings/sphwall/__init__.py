@@ -15,7 +15,8 @@ except ImportError as e:  # the extension is built by `pip install -e .` / `make
 
 from .cases import Case, FluidBlock, Probes, Run, Solver, Wall, martin_moyce, wall_method_names
 from .errors import Blowup, FailedState, InvalidInput, OutOfMemory, SphError, Unsupported
-from .simulation import FIELDS, Diagnostics, Simulation, Snapshot, WallMethod, version, wall_methods
+from .library import version
+from .simulation import FIELDS, Diagnostics, Simulation, Snapshot, WallMethod, wall_methods
 
 __version__ = "0.3.0"
 

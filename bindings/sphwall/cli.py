@@ -9,9 +9,12 @@ from pathlib import Path
 
 from .cases import INTEGRATORS, Case, martin_moyce
 from .checkpoint import read_checkpoint
+from .driver import Outcome, Start
 from .errors import SphError
+from .library import version
 from .runner import CHECKPOINT_NAME, PVD_NAME, SERIES_COLUMNS, SERIES_NAME, run_to_folder
-from .simulation import Simulation, version, wall_methods
+from .simulation import Simulation, wall_methods
+from .sweep import ResultStore, SweepError, case_points, case_task, run_sweep
 
 BUILTIN = "martin-moyce"
 
@@ -207,13 +210,14 @@ def _apply_run_flags(case: Case, args) -> Case:
                                           ("until", "every", "snapshot_every", "checkpoint_every", "max_steps")})
 
 
-def _print_result(sim: Simulation, result, out) -> None:
+def _print_result(sim: Simulation, outcome: Outcome, folder: Path, out) -> None:
     front, height = sim.probes()
-    rate = result.steps / result.wall_seconds if result.wall_seconds > 0 else float("nan")
+    wall_s = outcome.spent.wall_s
+    rate = outcome.steps / wall_s if wall_s > 0 else float("nan")
     print(f"{sim!r}", file=out)
-    print(f"{result.steps} steps in {result.wall_seconds:.2f} s ({rate:.0f} steps/s, {sim.thread_count} threads); "
+    print(f"{outcome.steps} steps in {wall_s:.2f} s ({rate:.0f} steps/s, {sim.thread_count} threads); "
           f"t = {sim.time:.6g} s, front = {front:.6g} m, height = {height:.6g} m", file=out)
-    print(f"wrote {result.out / SERIES_NAME}, {result.out / PVD_NAME}", file=out)
+    print(f"wrote {folder / SERIES_NAME}, {folder / PVD_NAME}", file=out)
 
 
 def cmd_methods(args) -> int:
@@ -234,18 +238,17 @@ def cmd_case(args) -> int:
     return 0
 
 
-def _finish(sim, result) -> int:
-    _print_result(sim, result, sys.stdout)
-    if result.error is not None:
-        print(f"sphwall: run failed: {result.error.message}", file=sys.stderr)
+def _run(start: Start, args) -> int:
+    outcome = run_to_folder(start, args.out, progress=not args.quiet)
+    _print_result(start.sim, outcome, args.out, sys.stdout)
+    if outcome.status == "failed":
+        print(f"sphwall: run failed: {outcome.message}", file=sys.stderr)
         return 2
     return 0
 
 
 def cmd_run(args) -> int:
-    case = make_case(args)
-    sim = Simulation(case)
-    return _finish(sim, run_to_folder(sim, args.out, progress=not args.quiet))
+    return _run(Start(Simulation(make_case(args))), args)
 
 
 def _axis(item: str) -> tuple[str, list]:
@@ -260,8 +263,6 @@ def _axis(item: str) -> tuple[str, list]:
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import ResultStore, SweepError, case_points, case_task, run_sweep
-
     case = make_case(args)
     axes = dict(_axis(item) for item in args.vary)
     points = case_points(case, axes)
@@ -281,7 +282,7 @@ def cmd_resume(args) -> int:
     sim, progress = read_checkpoint(args.checkpoint, n_threads=args.threads)
     sim.case = _apply_run_flags(sim.case, args)
     sim.case.validate()
-    return _finish(sim, run_to_folder(sim, args.out, progress=not args.quiet, resumed=progress))
+    return _run(Start(sim, progress), args)
 
 
 COMMANDS = {"methods": cmd_methods, "case": cmd_case, "run": cmd_run, "sweep": cmd_sweep, "resume": cmd_resume}

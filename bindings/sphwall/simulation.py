@@ -35,11 +35,6 @@ def wall_methods() -> list[WallMethod]:
     return out
 
 
-def version() -> str:
-    """libsph's version string."""
-    return ffi.string(lib.sph_version()).decode()
-
-
 @dataclass(frozen=True)
 class Diagnostics:
     """sph_world_diagnostics: fluid totals (2D: per unit depth)."""
@@ -318,19 +313,6 @@ class Simulation:
         before stay valid only if the particle count is unchanged."""
         self._check(lib.sph_world_load_state(self._world, ffi.from_buffer(data), len(data)))
 
-    def checkpoint(self, path, **extra) -> None:
-        """Write the case and the state to `path` (see sphwall.checkpoint)."""
-        from .checkpoint import write_checkpoint
-
-        write_checkpoint(path, self, **extra)
-
-    @classmethod
-    def from_checkpoint(cls, path, *, n_threads: int | None = None) -> Simulation:
-        """Recreate the world of a checkpoint; it continues bitwise as the one that saved it."""
-        from .checkpoint import read_checkpoint
-
-        return read_checkpoint(path, n_threads=n_threads)[0]
-
     # -- scalars ----------------------------------------------------------------
 
     dim = property(lambda self: int(lib.sph_world_dim(self._world)))
@@ -356,4 +338,4 @@ def _with_solver(case: Case, **changes) -> Case:
     return dataclasses.replace(case, solver=dataclasses.replace(case.solver, **changes))
 
 
-__all__ = ["Simulation", "Snapshot", "Diagnostics", "WallMethod", "wall_methods", "version", "FIELDS"]
+__all__ = ["Simulation", "Snapshot", "Diagnostics", "WallMethod", "wall_methods", "FIELDS"]

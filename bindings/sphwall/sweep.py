@@ -46,6 +46,11 @@ from typing import Any, Callable, Iterable, Sequence
 
 from tqdm import tqdm
 
+from .cases import Case
+from .driver import Columns, Plan, drive, resume_or_start
+from .library import version
+from .runner import SERIES_COLUMNS, series_row
+
 Task = Callable[[dict, int, "str | None"], dict]
 
 
@@ -80,8 +85,6 @@ def _canonical(params: dict) -> str:
 def point_key(task: Task | str, params: dict, library: str | None = None) -> str:
     """The store's key of one run: sha256 of the task, its parameters and the library version."""
     if library is None:
-        from .simulation import version
-
         library = version()
     name = task if isinstance(task, str) else task_name(task)
     return hashlib.sha256(f"{name}\0{_canonical(params)}\0{library}".encode()).hexdigest()[:16]
@@ -277,8 +280,6 @@ def run_sweep(task: Task, points: Sequence[dict], store: ResultStore, *, jobs: i
     `scheduler` (a Dask scheduler address such as "tcp://10.0.0.1:8786"), the
     runs go to that cluster, `threads` OpenMP threads each (default 1).
     `workdir`: the root of the per-point folders (default: next to the store)."""
-    from .simulation import version
-
     library = version()
     name = task_name(task)
     if "<locals>" in name or "<lambda>" in name:
@@ -387,8 +388,6 @@ def case_points(case, axes: dict[str, Sequence[Any]]) -> list[dict]:
     each holding the varied values and the whole case, validated here so that
     bad input is refused before anything runs. The thread count is not part
     of a point (it does not change the results)."""
-    from .cases import Case
-
     out = []
     for combo in grid(**axes):
         data = case.to_dict()
@@ -408,42 +407,11 @@ def case_task(params: dict, n_threads: int, workdir: str | None) -> dict:
     run.every steps to run.until (and run.max_steps); checkpoints into
     `workdir` every run.checkpoint_every steps when that is set, and goes on
     from the latest one."""
-    import dataclasses
-
-    from .cases import Case
-    from .checkpoint import read_checkpoint
-    from .errors import SphError
-    from .runner import series_row
-    from .simulation import Simulation
-
     case = Case.from_dict(params["case"])
-    case = dataclasses.replace(case, solver=dataclasses.replace(case.solver, n_threads=n_threads))
-    rc = case.run
-    ckpt = Path(workdir) / "checkpoint.npz" if workdir and rc.checkpoint_every else None
-    if ckpt is not None and ckpt.exists():
-        sim, prog = read_checkpoint(ckpt, n_threads=n_threads)
-        rows = {k: list(v) for k, v in prog.items()}
-    else:
-        sim, rows = Simulation(case), {}
-
-    def record():
-        for k, v in series_row(sim).items():
-            rows.setdefault(k, []).append(v)
-
-    if not rows:
-        record()
-    status, message = "finished", ""
-    while sim.time < rc.until and not (rc.max_steps and sim.step_count >= rc.max_steps):
-        n = rc.every - sim.step_count % rc.every
-        if rc.max_steps:
-            n = min(n, rc.max_steps - sim.step_count)
-        try:
-            sim.advance(rc.until, n)
-        except SphError as e:
-            status, message = "failed", e.message
-            break
-        record()
-        if ckpt is not None and sim.step_count % rc.checkpoint_every == 0:
-            sim.checkpoint(ckpt, **rows)
-    return {"status": status, "message": message, "steps": sim.step_count, "t": sim.time,
-            "fluid_particles": sim.fluid_count, "series": rows}
+    ckpt = Path(workdir) / "checkpoint.npz" if workdir and case.run.checkpoint_every else None
+    start = resume_or_start(case, ckpt, n_threads=n_threads)
+    sim = start.sim
+    rows = Columns({k: k for k in SERIES_COLUMNS})
+    outcome = drive(start, Plan.of(case.run), row=series_row, rows=rows, checkpoint=ckpt)
+    return {"status": outcome.status, "message": outcome.message, "steps": sim.step_count, "t": sim.time,
+            "fluid_particles": sim.fluid_count, "series": rows.data}

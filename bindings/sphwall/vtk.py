@@ -16,6 +16,8 @@ from typing import Mapping, Sequence
 
 import numpy
 
+from .files import atomic_write
+
 _VTK_TYPES = {
     numpy.dtype("<f8"): "Float64", numpy.dtype("<f4"): "Float32",
     numpy.dtype("<i8"): "Int64", numpy.dtype("<i4"): "Int32",
@@ -76,15 +78,12 @@ def write_vtp(path: str | os.PathLike, points: numpy.ndarray, point_data: Mappin
     xml.append(array_tag("offsets", ids + 1, "        "))
     xml.append("      </Verts>\n    </Piece>\n  </PolyData>\n")
     xml.append('  <AppendedData encoding="raw">\n   _')
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
+    with atomic_write(path) as f:  # a reader never sees a half-written snapshot
         f.write("".join(xml).encode())
         for a in blocks:
             f.write(numpy.array([a.nbytes], dtype=_HEADER).tobytes())
             f.write(memoryview(a).cast("B"))
         f.write(b"\n  </AppendedData>\n</VTKFile>\n")
-    os.replace(tmp, path)  # a reader never sees a half-written snapshot
 
 
 def read_vtp(path: str | os.PathLike) -> dict:
@@ -141,10 +140,8 @@ def write_pvd(path: str | os.PathLike, entries: Sequence[tuple[float, str]]) -> 
     for t, file in entries:
         ET.SubElement(coll, "DataSet", timestep=repr(float(t)), group="", part="0", file=str(file))
     ET.indent(root)
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_bytes(ET.tostring(root, xml_declaration=True, encoding="utf-8") + b"\n")
-    os.replace(tmp, path)
+    with atomic_write(path) as f:
+        f.write(ET.tostring(root, xml_declaration=True, encoding="utf-8") + b"\n")
 
 
 def read_pvd(path: str | os.PathLike) -> list[tuple[float, str]]:

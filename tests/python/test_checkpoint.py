@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from sphwall import SphError, Simulation
-from sphwall.checkpoint import read_checkpoint
+from sphwall.checkpoint import read_checkpoint, write_checkpoint
 
 from conftest import small_column
 
@@ -26,7 +26,7 @@ def test_restart_from_a_file_is_bitwise(tmp_path, integrator):
 
     first = Simulation(case)
     first.step(20)
-    first.checkpoint(tmp_path / "c.npz", note="half way")
+    write_checkpoint(tmp_path / "c.npz", first, note="half way")
     del first
     second, progress = read_checkpoint(tmp_path / "c.npz")
     assert progress == {"note": "half way"}
@@ -46,8 +46,8 @@ def test_state_bytes_round_trip(column, tmp_path):
     b.step(7)
     _same(a, b)
     # the thread count is not part of the state: a restart may use other threads
-    a.checkpoint(tmp_path / "c.npz")
-    c = Simulation.from_checkpoint(tmp_path / "c.npz", n_threads=2)
+    write_checkpoint(tmp_path / "c.npz", a)
+    c, _ = read_checkpoint(tmp_path / "c.npz", n_threads=2)
     assert c.thread_count == 2
     a.step(3)
     c.step(3)
@@ -66,7 +66,7 @@ def test_from_arrays_cannot_checkpoint(tmp_path, column):
     pos, _, _ = column.particles()
     sim = Simulation.from_arrays(pos, d0=column.d0, walls=column.walls, n_threads=1)
     with pytest.raises(ValueError):
-        sim.checkpoint(tmp_path / "c.npz")
+        write_checkpoint(tmp_path / "c.npz", sim)
 
 
 def test_not_a_checkpoint(tmp_path):

@@ -27,9 +27,10 @@ import pandas  # noqa: E402
 
 from . import martin_moyce as mm  # noqa: E402
 from .analysis import compare  # noqa: E402
+from .folder_runs import ROOT  # noqa: E402
 from .reference import SOURCES, points, sources  # noqa: E402
 
-OUT = mm.ROOT / "reports" / "martin_moyce"
+OUT = ROOT / "reports" / "martin_moyce"
 
 COLOURS = {"nondiscrete": "tab:blue", "nondiscrete-printed": "tab:purple", "repulsive": "tab:red",
            "dynamic": "tab:green"}
@@ -415,7 +416,7 @@ def readme(runs, errors, rt, params, tables) -> str:
     L = []
     w = L.append
     w("# Martin & Moyce (1952) collapse: the paper's Figs. 2–4 with three wall methods\n")
-    w("Written by `make report` (`python -m experiments.reproduce`) from the runs in `experiments/runs/`; "
+    w("Written by `make report` (`python -m experiments martin_moyce`) from the runs in `experiments/runs/`; "
       "every number below comes from those runs. Petkovšek et al. (2010) compare their non-discrete wall "
       "with SPHysics' repulsive and dynamic particle walls against Martin & Moyce's measurements of a "
       "collapsing column (Figs. 2–4); this reproduces that comparison with `libsph`.\n")

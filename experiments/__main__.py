@@ -1,0 +1,129 @@
+"""`python -m experiments STUDY [options]`: a study's runs, then its report.
+
+Each study is a module that runs it and one that writes its report from the
+runs only: martin_moyce + martin_moyce_report, artefacts + artefacts_report,
+calibration + calibration_report. Runs go `--jobs` at a time, each on
+`--threads` OpenMP threads (the results depend on neither). A finished run is
+never redone and an interrupted one goes on from its checkpoint, so running a
+study again after a kill resumes it; `--report-only` writes the report from
+what has finished.
+"""
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import os
+import sys
+import time
+from pathlib import Path
+
+from . import artefacts, calibration, folder_runs
+from . import martin_moyce as mm
+
+STUDIES = {
+    "martin_moyce": "Figs. 2-4: the Martin & Moyce collapse with each wall method against the measurements "
+                    "(reports/martin_moyce)",
+    "artefacts": "Figs. 5-7: the wall artefacts measured at the paper's times (reports/artefacts)",
+    "calibration": "Figs. 8-10: the front against np and b, and the calibration of b (reports/calibration)",
+}
+
+
+def _jobs_threads(p: argparse.ArgumentParser, jobs: int | None, threads: int | None) -> None:
+    p.add_argument("--jobs", type=int, default=jobs,
+                   help=f"runs at a time (default {jobs if jobs else 'one a core'})")
+    p.add_argument("--threads", type=int, default=threads,
+                   help=f"OpenMP threads per run (default {threads if threads else 'fill the cores'})")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m experiments", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="study", required=True, metavar="STUDY")
+    root = folder_runs.ROOT
+
+    p = sub.add_parser("martin_moyce", help=STUDIES["martin_moyce"], description=STUDIES["martin_moyce"])
+    _jobs_threads(p, 2, 1)
+    p.add_argument("--only", help="run only the experiments whose name matches this glob (no report)")
+    p.add_argument("--runs", type=Path, default=mm.RUNS, help=f"runs folder (default {mm.RUNS.relative_to(root)})")
+    p.add_argument("--out", type=Path, default=None, help="report folder (default reports/martin_moyce)")
+    p.add_argument("--report-only", action="store_true", help="write the report from the finished runs only")
+
+    p = sub.add_parser("artefacts", help=STUDIES["artefacts"], description=STUDIES["artefacts"])
+    _jobs_threads(p, 2, 1)
+    p.add_argument("--runs", type=Path, default=artefacts.RUNS,
+                   help=f"runs folder (default {artefacts.RUNS.relative_to(root)})")
+    p.add_argument("--out", type=Path, default=None, help="report folder (default reports/artefacts)")
+    p.add_argument("--report-only", action="store_true", help="write the report from the snapshots there are")
+
+    p = sub.add_parser("calibration", help=STUDIES["calibration"], description=STUDIES["calibration"])
+    p.add_argument("--grid", choices=sorted(calibration.GRIDS), default="report", help="which grid (default: report)")
+    _jobs_threads(p, None, None)
+    p.add_argument("--scheduler", default=None, help="a Dask scheduler address: run on that cluster")
+    p.add_argument("--store", type=Path, default=calibration.STORE,
+                   help=f"result store (default {calibration.STORE.relative_to(root)})")
+    p.add_argument("--out", type=Path, default=None, help="report folder (default reports/calibration)")
+    p.add_argument("--report-only", action="store_true", help="only write the report from the store")
+    return parser
+
+
+def _timed(what: str, go) -> None:
+    t0 = time.perf_counter()
+    go()
+    print(f"{what} done in {time.perf_counter() - t0:.0f} s of wall time (this invocation)", file=sys.stderr)
+
+
+def run_martin_moyce(args) -> Path | None:
+    exps = mm.experiments()
+    if args.only:
+        exps = [e for e in exps if fnmatch.fnmatch(e.name, args.only)]
+    if not args.report_only:
+        _timed("runs", lambda: folder_runs.run_all(exps, args.runs, args.jobs, args.threads, run=mm.run,
+                                                   load=mm.load_result))
+    if args.only:
+        return None
+    from . import martin_moyce_report as report
+
+    return report.write_report(args.runs, args.out or report.OUT)
+
+
+def run_artefacts(args) -> Path:
+    if not args.report_only:
+        _timed("runs", lambda: folder_runs.run_all(artefacts.jobs(), args.runs, args.jobs, args.threads,
+                                                   run=artefacts.run, load=artefacts.load_result))
+    from . import artefacts_report as report
+
+    return report.write_report(args.runs, args.out or report.OUT)
+
+
+def run_calibration(args) -> Path:
+    from sphwall.sweep import ResultStore
+
+    from . import calibration_report as report
+
+    g = calibration.GRIDS[args.grid]
+    with ResultStore(args.store) as store:
+        if not args.report_only:
+            _timed("calibration runs", lambda: calibration.calibrate(g, store, jobs=args.jobs, threads=args.threads,
+                                                                     scheduler=args.scheduler))
+        return report.write_report(store, args.grid, args.out or report.OUT)
+
+
+RUNNERS = {"martin_moyce": run_martin_moyce, "artefacts": run_artefacts, "calibration": run_calibration}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    for name in ("jobs", "threads"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            parser.error(f"--{name} must be >= 1")
+    os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # inherited by the workers
+    out = RUNNERS[args.study](args)
+    if out is not None:
+        print(f"report written to {out}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":  # not in the pool's spawned workers, which import this module as __mp_main__
+    sys.exit(main())
