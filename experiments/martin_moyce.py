@@ -72,7 +72,7 @@ VARIANTS = {
     "nondiscrete": Variant("nondiscrete", "non-discrete"),
     # The same, as printed in the paper.
     "nondiscrete-printed": Variant("nondiscrete", "non-discrete, as printed",
-                                   {"wall_renormalise": False, "diffusion_hydrostatic": False}),
+                                   {"nondiscrete": {"renormalise": False}, "diffusion_hydrostatic": False}),
     "repulsive": Variant("repulsive", "repulsive particles", SPHYSICS, "H_off3"),
     "dynamic": Variant("dynamic", "dynamic particles", SPHYSICS, "H_off3"),
 }

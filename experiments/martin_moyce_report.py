@@ -115,11 +115,22 @@ def run_table(runs: list[Run]) -> pandas.DataFrame:
     return pandas.DataFrame(rows)
 
 
+def _flat(solver: dict) -> dict:
+    """A case's solver table with each wall method's table as columns METHOD.KEY."""
+    out = {}
+    for k, v in solver.items():
+        if isinstance(v, dict):
+            out.update({f"{k}.{kk}": vv for kk, vv in v.items()})
+        else:
+            out[k] = v
+    return out
+
+
 def parameter_table(runs: list[Run]) -> pandas.DataFrame:
     rows = []
     for r in runs:
         if r.done:
-            s = r.solver()
+            s = _flat(r.solver())
             rows.append({"run": r.exp.name, **{k: (json.dumps(v) if isinstance(v, list) else v)
                                                 for k, v in s.items()}})
     return pandas.DataFrame(rows)
@@ -446,7 +457,7 @@ def readme(runs, errors, rt, params, tables) -> str:
       "(i + ½) d0 from the corner, hydrostatic.")
     w("- Runs: the non-discrete wall with Verlet, as the paper ran it (Table 1: eddy viscosity a = 0.01, wall "
       "roughness b = 0.01, Eq. 16 flux 0.4), with the project's defaults (γ renormalisation and hydrostatic "
-      "density flux) and as printed in the paper (`wall_renormalise = 0, diffusion_hydrostatic = 0`); the "
+      "density flux) and as printed in the paper (`nondiscrete.renormalise = false, diffusion_hydrostatic = 0`); the "
       "repulsive and the dynamic particle walls with the SPHysics-like settings of Table 2 (laminar + SPS "
       "viscosity, Shepard filter every 30 steps, no Eq. 16 flux: SPHysics has none, its filter treats the "
       "density), each with Verlet and with predictor–corrector.")

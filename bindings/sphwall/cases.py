@@ -682,6 +682,30 @@ class Case:
         return cls.from_toml(Path(path).read_text())
 
 
+def set_field(data: dict, dotted: str, value: Any) -> None:
+    """Set a field of a case's dict (Case.to_dict) by its dotted name: a top-level
+    d0 or name, SECTION.KEY (solver, run, probes, info), solver.METHOD.KEY (a wall
+    method's parameter), or walls.KEY (on every wall)."""
+    parts = dotted.split(".")
+    if parts[0] == "solver" and len(parts) == 3 and parts[1] in wall_method_names():
+        table = data.setdefault("solver", {}).setdefault(parts[1], {})
+        if not isinstance(table, dict):
+            _fail(f"solver.{parts[1]}", table, "must be a table")
+        table[parts[2]] = value
+    elif parts[0] == "walls" and len(parts) == 2:
+        if not data.get("walls"):
+            raise ValueError(f"{dotted}: the case has no walls")
+        for w in data["walls"]:
+            w[parts[1]] = value
+    elif parts[0] in ("solver", "run", "probes", "info") and len(parts) == 2:
+        data.setdefault(parts[0], {})[parts[1]] = value
+    elif len(parts) == 1 and parts[0] in ("d0", "name"):
+        data[parts[0]] = value
+    else:
+        raise ValueError(f"{dotted}: expected solver.KEY, solver.METHOD.KEY, run.KEY, probes.KEY, info.KEY, "
+                         f"walls.KEY, d0 or name")
+
+
 _NUMBER = r"[-+]?(?:\d[\d_]*(?:\.\d+)?(?:[eE][-+]?\d+)?|inf|nan)"
 _NUMBER_ARRAY = re.compile(r"\[\n((?:[ ]+" + _NUMBER + r",\n)+)\]")
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import tomli_w
 
-from .cases import INTEGRATORS, Case, martin_moyce
+from .cases import INTEGRATORS, Case, martin_moyce, set_field
 from .checkpoint import read_checkpoint
 from .driver import Outcome, Start
 from .errors import SphError
@@ -158,15 +158,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _set_path(case: Case, dotted: str, value) -> Case:
-    """case with the field at SECTION.KEY (or a top-level KEY) set to value, revalidated."""
+    """case with the field at `dotted` (cases.set_field) set to value, revalidated."""
     data = case.to_dict()
-    section, _, key = dotted.rpartition(".")
-    table = data
-    if section:
-        if section not in ("solver", "run", "probes", "info"):
-            raise ValueError(f"--set {dotted}: SECTION must be solver, run, probes or info")
-        table = data.setdefault(section, {})
-    table[key] = value
+    try:
+        set_field(data, dotted, value)
+    except ValueError as e:
+        raise ValueError(f"--set {e}") from None
     return Case.from_dict(data)
 
 

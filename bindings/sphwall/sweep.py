@@ -46,7 +46,7 @@ from typing import Any, Callable, Iterable, Sequence
 
 from tqdm import tqdm
 
-from .cases import Case
+from .cases import Case, set_field
 from .driver import Columns, Plan, drive, resume_or_start
 from .library import version
 from .runner import SERIES_COLUMNS, series_row
@@ -365,23 +365,6 @@ def _run_dask(task, todo, root, threads, scheduler, store_one) -> None:
 # a sweep over the fields of any case (`sphwall sweep`)
 
 
-def set_case_field(data: dict, dotted: str, value: Any) -> None:
-    """Set SECTION.KEY (solver, run, probes, info), a top-level KEY (d0, name),
-    or walls.KEY (on every wall) in a case's dict."""
-    section, _, key = dotted.rpartition(".")
-    if section == "walls":
-        if not data.get("walls"):
-            raise ValueError(f"{dotted}: the case has no walls")
-        for w in data["walls"]:
-            w[key] = value
-    elif section in ("solver", "run", "probes", "info"):
-        data.setdefault(section, {})[key] = value
-    elif section == "" and key in ("d0", "name"):
-        data[key] = value
-    else:
-        raise ValueError(f"{dotted}: expected solver.KEY, run.KEY, probes.KEY, info.KEY, walls.KEY, d0 or name")
-
-
 def case_points(case, axes: dict[str, Sequence[Any]]) -> list[dict]:
     """The points of a sweep over `case`'s fields: one a combination of the
     axes' values ({"solver.wall_method": [...], "walls.roughness": [...]}),
@@ -393,7 +376,7 @@ def case_points(case, axes: dict[str, Sequence[Any]]) -> list[dict]:
         data = case.to_dict()
         data.get("solver", {}).pop("n_threads", None)
         for dotted, value in combo.items():
-            set_case_field(data, dotted, value)
+            set_field(data, dotted, value)
         try:
             Case.from_dict(data)
         except ValueError as e:

@@ -94,11 +94,12 @@ def test_run_a_case_file_with_overrides(tmp_path):
     assert case.fluid_count() == 200
     out = tmp_path / "run"
     rc = main(["run", str(path), "--quiet", "--b", "0.02", "--a", "0.02", "--set", "solver.cfl=0.1",
-               "--set", "run.every=10", "--max-steps", "20", "--out", str(out)])
+               "--set", "run.every=10", "--set", "solver.nondiscrete.eps=0.2", "--max-steps", "20", "--out", str(out)])
     assert rc == 0
     ran = sphwall.Case.load(out / "case.toml")
     assert all(w.roughness == 0.02 for w in ran.walls)
     assert ran.solver.eddy_a == 0.02 and ran.solver.cfl == 0.1 and ran.run.every == 10
+    assert ran.solver.wall_params["nondiscrete"] == {"eps": 0.2, "pressure": "joukowsky", "renormalise": True}
     assert [int(r["step"]) for r in _series(out)] == [0, 10, 20]
 
 

@@ -299,3 +299,15 @@ def test_a_case_run_resumes_from_its_checkpoint_bitwise(tmp_path):
     assert (tmp_path / "checkpoint.npz").exists()
     resumed = case_task(p, 2, str(tmp_path))
     assert resumed == whole
+
+
+def test_a_sweep_varies_a_wall_methods_own_parameter():
+    from sphwall.cases import Case
+    from sphwall.sweep import case_points
+
+    from conftest import small_column
+
+    points = case_points(small_column(wall="repulsive"), {"solver.repulsive.spacing": [0.3, 0.5]})
+    assert [Case.from_dict(p["case"]).solver.wall_params["repulsive"]["spacing"] for p in points] == [0.3, 0.5]
+    with pytest.raises(ValueError, match=r"solver.repulsive.spacing = 0.01: must be >= 0.05 d0"):
+        case_points(small_column(wall="repulsive"), {"solver.repulsive.spacing": [0.01]})
