@@ -20,7 +20,7 @@ OBJ     := $(SRC:libsph/src/%.c=$(BUILD)/obj/%.o)
 TSRC    := $(wildcard libsph/tests/*.c)
 TOBJ    := $(TSRC:libsph/tests/%.c=$(BUILD)/tobj/%.o)
 
-.PHONY: all lib test test-c bench-c report clean help
+.PHONY: all lib test test-c test-probe bench-c report clean help
 
 all: lib
 
@@ -59,7 +59,19 @@ bench-c: $(BUILD)/bench_column
 test-c: $(BUILD)/test_sph
 	./$(BUILD)/test_sph
 
-test: test-c
+# The probe build (libsph/tests/probe): the library with a wall method of the
+# tests' own added to the list as a new method is, and the C tests that loop
+# over every method, each checked to have run it.
+PROBE_DEF := -DSPH_PROBE "-DSPH_EXTRA_WALL_METHODS(X)=X(probe)"
+$(BUILD)/probe/test_sph: $(SRC) $(TSRC) libsph/tests/probe/wall_probe.c $(HDR) libsph/tests/test.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CSTD) $(CFLAGS) $(WARN) $(OMP) $(INC) $(PROBE_DEF) $(SRC) $(TSRC) libsph/tests/probe/wall_probe.c \
+	  $(LDLIBS) -o $@
+
+test-probe: $(BUILD)/probe/test_sph
+	./$(BUILD)/probe/test_sph
+
+test: test-c test-probe
 
 clean:
 	rm -rf $(BUILD)

@@ -77,7 +77,7 @@ asan-py: setup
 # VALGRIND_SKIP: some 20 minutes under valgrind, where ASan runs it in 1.5.
 VG_BUILD    := build/valgrind
 VALGRIND_SKIP ?= still_tank_every_method
-C_TESTS     := $(shell sed -n 's/^ *X(\([a-z_0-9]*\)).*/\1/p' libsph/tests/test_main.c)
+C_TESTS     := $(shell sed -n 's/^ *X.\([a-z_0-9]*\),.*/\1/p' libsph/tests/test_main.c)
 VG_TESTS    := $(filter-out $(VALGRIND_SKIP),$(C_TESTS))
 
 valgrind: $(VG_TESTS:%=valgrind-%)

@@ -14,10 +14,16 @@
     X(repulsive)          \
     X(dynamic)
 
+/* The probe build of the tests appends a method of its own (libsph/tests/probe). */
+#ifndef SPH_EXTRA_WALL_METHODS
+#define SPH_EXTRA_WALL_METHODS(X)
+#endif
+
 #define DECLARE(name) extern const sph_wall_method sph_wall_##name;
 SPH_WALL_METHODS(DECLARE)
+SPH_EXTRA_WALL_METHODS(DECLARE)
 #define REFERENCE(name) &sph_wall_##name,
-static const sph_wall_method *const methods[] = {SPH_WALL_METHODS(REFERENCE)};
+static const sph_wall_method *const methods[] = {SPH_WALL_METHODS(REFERENCE) SPH_EXTRA_WALL_METHODS(REFERENCE)};
 static const int n_methods = (int)(sizeof methods / sizeof methods[0]);
 
 int sph_wall_method_count(void) { return n_methods; }

@@ -4,42 +4,48 @@
 
 #include "test.h"
 
+#ifdef SPH_PROBE
+extern long sph_probe_worlds; /* probe/wall_probe.c */
+#endif
+
 int test_failures = 0;
 const char *test_current = "";
 
-/* The one list of tests: X(name) for a function void test_name(void). */
+/* The one list of tests: X(name, every_method) for a function void
+ * test_name(void); every_method = 1 for the tests that loop over every wall
+ * method of the library's list (the probe build checks that they do). */
 #define SPH_TESTS(X)                 \
-    X(kernel_normalisation)          \
-    X(kernel_gradient)               \
-    X(wall_integral_infinite_2d)     \
-    X(wall_integral_infinite_3d)     \
-    X(wall_integral_segment_2d)      \
-    X(wall_integral_rect_3d)         \
-    X(neighbours_brute_force)        \
-    X(threads_bitwise)               \
-    X(checkpoint_bitwise)            \
-    X(bad_input_errors)              \
-    X(blowup_messages)               \
-    X(hardening_kernel_tiny_h)       \
-    X(hardening_derived_values)      \
-    X(hardening_particle_count_overflow) \
-    X(hardening_particle_into_wall)  \
-    X(hardening_checkpoint_damaged)  \
-    X(hardening_grid_cells_capped)   \
-    X(diagnostics_known)             \
-    X(momentum_free_fluid)           \
-    X(fast_loop_matches_reference)   \
-    X(obstacle_check)                \
-    X(profile_counts)                \
-    X(viscosity_options_run)         \
-    X(laminar_shear_decay)           \
-    X(still_tank_every_method)
+    X(kernel_normalisation, 0)          \
+    X(kernel_gradient, 0)               \
+    X(wall_integral_infinite_2d, 0)     \
+    X(wall_integral_infinite_3d, 0)     \
+    X(wall_integral_segment_2d, 0)      \
+    X(wall_integral_rect_3d, 0)         \
+    X(neighbours_brute_force, 0)        \
+    X(threads_bitwise, 1)               \
+    X(checkpoint_bitwise, 1)            \
+    X(bad_input_errors, 0)              \
+    X(blowup_messages, 0)               \
+    X(hardening_kernel_tiny_h, 0)       \
+    X(hardening_derived_values, 0)      \
+    X(hardening_particle_count_overflow, 0) \
+    X(hardening_particle_into_wall, 1)  \
+    X(hardening_checkpoint_damaged, 0)  \
+    X(hardening_grid_cells_capped, 0)   \
+    X(diagnostics_known, 0)             \
+    X(momentum_free_fluid, 0)           \
+    X(fast_loop_matches_reference, 0)   \
+    X(obstacle_check, 0)                \
+    X(profile_counts, 0)                \
+    X(viscosity_options_run, 0)         \
+    X(laminar_shear_decay, 0)           \
+    X(still_tank_every_method, 1)
 
-#define DECLARE(name) void test_##name(void);
+#define DECLARE(name, every_method) void test_##name(void);
 SPH_TESTS(DECLARE)
 
-typedef struct { const char *name; void (*fn)(void); } test_entry;
-#define ENTRY(name) {#name, test_##name},
+typedef struct { const char *name; void (*fn)(void); int every_method; } test_entry;
+#define ENTRY(name, every_method) {#name, test_##name, every_method},
 static const test_entry tests[] = {SPH_TESTS(ENTRY)};
 
 int main(int argc, char **argv)
@@ -48,11 +54,20 @@ int main(int argc, char **argv)
     int run = 0, failed = 0;
     for (size_t i = 0; i < sizeof tests / sizeof tests[0]; i++) {
         if (filter && !strstr(tests[i].name, filter)) continue;
+#ifdef SPH_PROBE
+        if (!tests[i].every_method) continue;
+        const long probes_before = sph_probe_worlds;
+#endif
         int before = test_failures;
         test_current = tests[i].name;
         printf("%s\n", tests[i].name);
         fflush(stdout);
         tests[i].fn();
+#ifdef SPH_PROBE
+        /* a method added to the list must be in the test without a line of it changed */
+        CHECK(sph_probe_worlds > probes_before, "the method 'probe', added to the list, was not run");
+        MEASURED("%ld worlds with the method 'probe'", sph_probe_worlds - probes_before);
+#endif
         run++;
         if (test_failures != before) failed++;
     }

@@ -100,44 +100,66 @@ void test_threads_bitwise(void)
         }
 }
 
-/* A world loaded from a checkpoint continues bitwise like the one that saved it. */
+/* Another allowed value of a wall method's parameter. */
+static double other_value(const sph_param_info *p)
+{
+    if (p->kind == SPH_PARAM_REAL) return p->default_value * 1.25 <= p->max ? p->default_value * 1.25 : p->min;
+    return p->default_value + 1.0 <= p->max ? p->default_value + 1.0 : p->default_value - 1.0;
+}
+
+/* A world loaded from a checkpoint continues bitwise like the one that saved
+ * it, for every wall method and both integrators; a world with other
+ * parameters, its wall method's own included, refuses the state. */
 void test_checkpoint_bitwise(void)
 {
-    for (int integ = 0; integ < 2; integ++) {
-        test_tank t;
-        test_tank_init(&t, 20, 10, 0.005);
-        t.def.integrator = (sph_integrator)integ;
-        sph_world *a = test_create(&t.def), *b = test_create(&t.def);
-        REQUIRE(a && b, "worlds");
-        /* 57 steps: the Verlet history is mid-cycle at the save */
-        REQUIRE(sph_world_advance(a, 1e9, 57) == SPH_OK, "%s", sph_world_message(a));
-        size_t size = sph_world_state_size(a);
-        void *buf = malloc(size);
-        REQUIRE(sph_world_save_state(a, buf, size) == SPH_OK, "save");
-        REQUIRE(sph_world_load_state(b, buf, size) == SPH_OK, "load: %s", sph_world_message(b));
-        CHECK(sph_world_load_state(b, buf, size - 8) == SPH_ERR_INVALID, "a short checkpoint is refused");
-        CHECK(sph_world_status(b) == SPH_OK, "a refused checkpoint leaves the world usable");
-        {
-            /* a world with another parameter refuses the state */
-            sph_world_def other = t.def;
-            other.cfl = 0.1;
-            sph_world *c = test_create(&other);
-            if (c) {
-                CHECK(sph_world_load_state(c, buf, size) == SPH_ERR_INVALID, "state of another def accepted");
-                CHECK(strstr(sph_world_message(c), "other parameters") != NULL, "%s", sph_world_message(c));
+    for (int m = 0; m < sph_wall_method_count(); m++)
+        for (int integ = 0; integ < 2; integ++) {
+            const char *name = sph_wall_method_name(m);
+            test_tank t;
+            test_tank_init(&t, 20, 10, 0.005);
+            t.def.integrator = (sph_integrator)integ;
+            t.def.wall_method = name;
+            sph_world *a = test_create(&t.def), *b = test_create(&t.def);
+            REQUIRE(a && b, "%s: worlds", name);
+            /* 57 steps: the Verlet history is mid-cycle at the save */
+            REQUIRE(sph_world_advance(a, 1e9, 57) == SPH_OK, "%s: %s", name, sph_world_message(a));
+            size_t size = sph_world_state_size(a);
+            void *buf = malloc(size);
+            REQUIRE(sph_world_save_state(a, buf, size) == SPH_OK, "save");
+            REQUIRE(sph_world_load_state(b, buf, size) == SPH_OK, "load: %s", sph_world_message(b));
+            CHECK(sph_world_load_state(b, buf, size - 8) == SPH_ERR_INVALID, "a short checkpoint is refused");
+            CHECK(sph_world_status(b) == SPH_OK, "a refused checkpoint leaves the world usable");
+            for (int k = -1; k < sph_wall_method_param_count(m); k++) {
+                /* a world with another parameter (cfl, then each of the method's own) refuses the state */
+                sph_world_def other = t.def;
+                sph_param_value pv = {NULL, 0.0};
+                if (k < 0) {
+                    other.cfl = 0.1;
+                } else {
+                    pv.name = sph_wall_method_param(m, k)->name;
+                    pv.value = other_value(sph_wall_method_param(m, k));
+                    other.wall_params = &pv;
+                    other.n_wall_params = 1;
+                }
+                sph_world *c = test_create(&other);
+                CHECK(c != NULL, "%s: a world with %s = %g", name, pv.name ? pv.name : "cfl", pv.value);
+                if (c && sph_world_particle_count(c) == sph_world_particle_count(a)) {
+                    CHECK(sph_world_load_state(c, buf, size) == SPH_ERR_INVALID, "%s: state of another def (%s) "
+                          "accepted", name, pv.name ? pv.name : "cfl");
+                    CHECK(strstr(sph_world_message(c), "other parameters") != NULL, "%s", sph_world_message(c));
+                }
                 sph_world_destroy(c);
             }
+            sph_world_advance(a, 1e9, 100);
+            sph_world_advance(b, 1e9, 100);
+            CHECK(test_state_hash(a) == test_state_hash(b), "%s, integrator %d: restarted run differs", name, integ);
+            CHECK(sph_world_time(a) == sph_world_time(b) && sph_world_step_count(a) == sph_world_step_count(b),
+                  "time and step restored");
+            free(buf);
+            sph_world_destroy(a);
+            sph_world_destroy(b);
+            test_tank_free(&t);
         }
-        sph_world_advance(a, 1e9, 100);
-        sph_world_advance(b, 1e9, 100);
-        CHECK(test_state_hash(a) == test_state_hash(b), "integrator %d: restarted run differs", integ);
-        CHECK(sph_world_time(a) == sph_world_time(b) && sph_world_step_count(a) == sph_world_step_count(b),
-              "time and step restored");
-        free(buf);
-        sph_world_destroy(a);
-        sph_world_destroy(b);
-        test_tank_free(&t);
-    }
 }
 
 /* Creates a world from a broken def and checks the status and that the
@@ -187,6 +209,18 @@ void test_bad_input_errors(void)
     BROKEN(d.verlet_euler_every = 0, SPH_ERR_INVALID, "verlet_euler_every");
     BROKEN(d.n_threads = -2, SPH_ERR_INVALID, "n_threads");
     BROKEN(d.wall_method = "ghost", SPH_ERR_INVALID, "nondiscrete");
+    /* a wall method's own parameters */
+    const sph_param_value typo = {"spacnig", 0.5}, tiny = {"spacing", 0.01}, layers = {"layers", 2.5},
+                          twice[2] = {{"eps", 0.2}, {"eps", 0.3}}, pressure = {"pressure", 2.0};
+    BROKEN((d.wall_method = "repulsive", d.wall_params = &typo, d.n_wall_params = 1), SPH_ERR_INVALID,
+           "'spacnig' is not a parameter of wall method 'repulsive' (its parameters: spacing, coef)");
+    BROKEN((d.wall_method = "repulsive", d.wall_params = &tiny, d.n_wall_params = 1), SPH_ERR_INVALID,
+           "repulsive.spacing = 0.01 must be finite and >= 0.05 (in d0)");
+    BROKEN((d.wall_method = "dynamic", d.wall_params = &layers, d.n_wall_params = 1), SPH_ERR_INVALID,
+           "dynamic.layers = 2.5 must be a whole number >= 1 and <= 16");
+    BROKEN((d.wall_params = twice, d.n_wall_params = 2), SPH_ERR_INVALID, "'eps' is given twice");
+    BROKEN((d.wall_params = &pressure, d.n_wall_params = 1), SPH_ERR_INVALID, "nondiscrete.pressure = 2");
+    BROKEN((d.wall_params = NULL, d.n_wall_params = 1), SPH_ERR_INVALID, "def.wall_params is NULL");
     BROKEN(d.wall_method = NULL, SPH_ERR_INVALID, "wall_method");
     BROKEN(d.n_particles = 0, SPH_ERR_INVALID, "n_particles");
     BROKEN(d.pos = NULL, SPH_ERR_INVALID, "pos");
