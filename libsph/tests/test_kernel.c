@@ -369,7 +369,7 @@ void test_wall_integral_infinite_2d(void)
     }
     MEASURED("2D infinite wall at q = 2 - 1e-6 .. 2 - 1e-12: worst rel %.2g", worst2);
 
-    /* the check values of METHOD.md: 15/(7 pi) at q = 0, 0 at q = 2 with zero
+    /* the check values of docs/method.md: 15/(7 pi) at q = 0, 0 at q = 2 with zero
      * slope: WI(2 - d) -> (10/(7 pi)) (16/35) d^3.5, so WI(2 - d)/d ~ d^2.5 */
     CHECK_REL(sph_wall_integral(2, 0.0), 15.0 / (7.0 * PI_D), 1e-14, 0.0);
     CHECK(sph_wall_integral(2, 2.0) == 0.0, "q = 2");
