@@ -2,14 +2,10 @@
 # `make test` and `make report` are all a fresh clone needs.
 
 CC      ?= cc
-CSTD    := -std=c11
-# -std=c11 (not gnu11) keeps floating-point contraction off: results must not
-# depend on the compiler fusing a*b+c differently in different loops.
-CFLAGS  ?= -O3 -g $(ARCH) -fno-math-errno
-# the host's vector units; ARCH= builds a portable binary
-ARCH    ?= -march=native
-WARN    := -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
-OMP     := -fopenmp
+# CSTD, OPT, MATH, ARCH, WARN, OMP: the one list, shared with the Python build
+include mk/flags.mk
+# CFLAGS replaces the optimisation and ISA flags (make asan and valgrind do)
+CFLAGS  ?= $(OPT) -g $(ARCH) $(MATH)
 INC     := -Ilibsph/include -Ilibsph/src
 LDLIBS  := -lm
 
@@ -65,4 +61,4 @@ clean:
 	rm -rf $(BUILD)
 
 # python.mk first: the others use its VENV, VPY and PY_STAMP in their rules
-include mk/python.mk $(filter-out mk/python.mk,$(wildcard mk/*.mk))
+include mk/python.mk $(filter-out mk/python.mk mk/flags.mk,$(wildcard mk/*.mk))

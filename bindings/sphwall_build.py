@@ -19,14 +19,30 @@ ROOT = Path(__file__).resolve().parent.parent
 HEADER = ROOT / "libsph" / "include" / "sph" / "sph.h"
 SRC_DIR = ROOT / "libsph" / "src"
 INCLUDE_DIRS = [ROOT / "libsph" / "include", SRC_DIR]
+FLAGS_FILE = ROOT / "mk" / "flags.mk"
 
-# The Makefile's flags: -std=c11 keeps FP contraction off; -fno-math-errno
-# lets the fluid loop vectorise, and -fno-wrapv undoes Python's -fwrapv, under
-# which the loop's loads become gathers (1.3x slower); SPHWALL_ARCH="" builds
-# a portable extension.
-ARCH = os.environ.get("SPHWALL_ARCH", "-march=native").split()
-COMPILE_ARGS = ["-std=c11", "-O3", *ARCH, "-fno-math-errno", "-fno-wrapv", "-fopenmp"]
-LINK_ARGS = ["-fopenmp"]
+_ASSIGN = re.compile(r"^([A-Za-z_]\w*)\s*\??=\s*(.*)$")
+
+
+def read_flags(path: Path = FLAGS_FILE) -> dict:
+    """The `NAME = value` lines of mk/flags.mk, the Makefile's list (why each
+    flag is there is said in that file), each value split into arguments."""
+    flags = {}
+    for line in path.read_text().splitlines():
+        m = _ASSIGN.match(line.strip())
+        if m:
+            flags[m.group(1)] = m.group(2).split()
+    return flags
+
+
+FLAGS = read_flags()
+# SPHWALL_ARCH="" builds a portable extension, as ARCH= does for make
+ARCH = os.environ["SPHWALL_ARCH"].split() if "SPHWALL_ARCH" in os.environ else FLAGS["ARCH"]
+# After Python's own flags, so that -O3 and -fno-wrapv win over its -O2 and
+# -fwrapv. Not WARN: the Makefile's build checks libsph's sources, and cffi's
+# generated module trips -Wpedantic some 300 times.
+COMPILE_ARGS = [*FLAGS["CSTD"], *FLAGS["OPT"], *ARCH, *FLAGS["MATH"], *FLAGS["OMP"]]
+LINK_ARGS = [*FLAGS["OMP"]]
 
 _INT_DEFINE = re.compile(r"#\s*define\s+[A-Za-z_]\w*\s+[-+]?(0[xX][0-9a-fA-F]+|\d+)[uUlL]*\s*(/\*.*\*/)?\s*$")
 

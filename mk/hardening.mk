@@ -59,7 +59,7 @@ ASAN_PY_ENV := ASAN_OPTIONS=halt_on_error=1:detect_leaks=0 UBSAN_OPTIONS=halt_on
                SPHWALL_EXPECT_EXTENSION=$(CURDIR)/$(ASAN_PY)
 
 # (python.mk's variables are not set yet where this file is read: the prerequisites are spelled out)
-$(ASAN_PY_SO): $(SRC) $(HDR) bindings/sphwall_build.py fuzz/tools/asan_extension.py
+$(ASAN_PY_SO): $(SRC) $(HDR) bindings/sphwall_build.py mk/flags.mk fuzz/tools/asan_extension.py
 	$(VPY) fuzz/tools/asan_extension.py $(ASAN_PY) "$(SAN) $(SAN_CFLAGS)"
 	touch $@
 
@@ -100,7 +100,7 @@ valgrind-%: valgrind-build
 # The targets are built without OpenMP: one thread, so that a finding replays.
 FUZZ_CC      ?= clang
 FUZZ_BUILD   := build/fuzz
-FUZZ_CFLAGS  := -g -O1 -std=c11 -fsanitize=fuzzer,address,undefined,float-cast-overflow -fno-sanitize-recover=all \
+FUZZ_CFLAGS  := -g -O1 $(CSTD) -fsanitize=fuzzer,address,undefined,float-cast-overflow -fno-sanitize-recover=all \
                 -Wno-unknown-pragmas $(INC)
 FUZZ_SECONDS ?= 30
 FUZZ_EXAMPLES ?= 3000

@@ -13,7 +13,7 @@ PY_TOOLS  := $(VENV)/.sphwall-tools
 # The extension compiles libsph/src/*.c and reads the public header, and an
 # editable install does not rebuild it by itself: any change reinstalls.
 PY_STAMP  := $(VENV)/.sphwall-installed
-PY_DEPS   := pyproject.toml setup.py bindings/sphwall_build.py \
+PY_DEPS   := pyproject.toml setup.py bindings/sphwall_build.py mk/flags.mk \
              $(wildcard libsph/src/*.c libsph/src/*.h libsph/include/sph/*.h)
 
 .PHONY: setup test-python report clean-python
