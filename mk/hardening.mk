@@ -10,11 +10,13 @@
 #                      hypothesis fuzz of the case loader (FUZZ_EXAMPLES examples, seed 0):
 #                      the same inputs on every run, so a red CI is a change of the code
 #   make fuzz-explore  the search for new defects: FUZZ_SECONDS per target, random seeds
-#                      (hypothesis too); what it finds goes to fuzz/regressions/ once fixed
+#                      (hypothesis too), growing a big corpus in build/fuzz-corpus/ (not in git,
+#                      kept from run to run); what it finds goes to fuzz/regressions/ once fixed
 #   make fuzz-regress  the committed fuzz inputs (fuzz/regressions, fuzz/corpus), gcc + sanitizers
-#   make fuzz-merge    fold what a fuzz run found into fuzz/corpus, minimised (by hand, then commit)
+#   make fuzz-seeds    pick fuzz/corpus again from it and build/fuzz-corpus: the FUZZ_SEEDS inputs
+#                      that keep the most coverage (fuzz/tools/pick_seeds.py; by hand, then commit)
 
-.PHONY: asan asan-c asan-py fuzz fuzz-explore fuzz-build fuzz-regress fuzz-merge valgrind valgrind-build clean-hardening
+.PHONY: asan asan-c asan-py fuzz fuzz-explore fuzz-build fuzz-regress fuzz-seeds valgrind valgrind-build clean-hardening
 
 # Every sanitizer report is fatal: -fno-sanitize-recover makes UBSan stop the
 # process, halt_on_error does the same for ASan. float-cast-overflow (a double
@@ -105,6 +107,10 @@ FUZZ_CFLAGS  := -g -O1 $(CSTD) -fsanitize=fuzzer,address,undefined,float-cast-ov
 FUZZ_SECONDS ?= 30
 FUZZ_EXAMPLES ?= 3000
 FUZZ_SEED    ?= 1
+# the committed seed corpus: at most this many inputs over the three targets
+FUZZ_SEEDS   ?= 100
+# where fuzz-explore grows its corpus, seeded from fuzz/corpus
+FUZZ_GROWN   := build/fuzz-corpus
 # runs per target for `make fuzz`: about 20 s each on one core
 FUZZ_RUNS    ?= fuzz_world:40000 fuzz_state:8000 fuzz_kernel:600000
 
@@ -115,19 +121,20 @@ $(FUZZ_BUILD)/%: fuzz/%.c $(FUZZ_SRC)
 
 fuzz-build: $(FUZZ_TARGETS:%=$(FUZZ_BUILD)/%)
 
-# New inputs go to build/fuzz/corpus/<target> (the first folder); the committed
-# corpus and regressions are read only. A finding stops make with the input
-# saved under build/fuzz/artifacts/: fix, then copy it to fuzz/regressions/<target>/.
-# FUZZ_LIMIT is how long each target runs: a run count and a seed, or a time.
+# $(1): each target and how long it runs (a run count, or a time); $(2): the
+# libFuzzer flags; $(3): the folder that new inputs go to (<target> under it);
+# the committed corpus and regressions are read only. A finding stops make with
+# the input saved under build/fuzz/artifacts/: fix, then copy it to
+# fuzz/regressions/<target>/.
 define fuzz_targets
 	@for spec in $(1); do \
 	  t=$${spec%%:*}; limit=$${spec#*:}; \
-	  mkdir -p $(FUZZ_BUILD)/corpus/$$t $(FUZZ_BUILD)/artifacts; \
+	  mkdir -p $(3)/$$t $(FUZZ_BUILD)/artifacts; \
 	  echo "fuzz $$t: $(2)"; \
 	  ./$(FUZZ_BUILD)/$$t $(2) -timeout=10 -rss_limit_mb=2048 -max_len=4096 \
 	    -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$t- \
-	    $(FUZZ_BUILD)/corpus/$$t $$(ls -d fuzz/corpus/$$t fuzz/regressions/$$t 2>/dev/null) 2>$(FUZZ_BUILD)/$$t.log; \
-	  rc=$$?; grep -E "^stat::(number_of_executed_units|peak_rss_mb)|^#[0-9]+ *DONE" $(FUZZ_BUILD)/$$t.log; \
+	    $(3)/$$t $$(ls -d fuzz/corpus/$$t fuzz/regressions/$$t 2>/dev/null) 2>$(FUZZ_BUILD)/$$t.log; \
+	  rc=$$?; grep -E "^stat::(number_of_executed_units|peak_rss_mb)|^#[0-9]+[[:space:]]*(INITED|DONE)" $(FUZZ_BUILD)/$$t.log; \
 	  if [ $$rc -ne 0 ]; then tail -60 $(FUZZ_BUILD)/$$t.log; exit 1; fi; \
 	done
 endef
@@ -135,18 +142,15 @@ endef
 # The gate starts from an empty build/fuzz/corpus so that the same seed runs the same inputs.
 fuzz: fuzz-build setup
 	rm -rf $(FUZZ_BUILD)/corpus
-	$(call fuzz_targets,$(FUZZ_RUNS),-seed=$(FUZZ_SEED) -runs=$$limit)
+	$(call fuzz_targets,$(FUZZ_RUNS),-seed=$(FUZZ_SEED) -runs=$$limit,$(FUZZ_BUILD)/corpus)
 	SPHWALL_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(VPY) -m pytest -q -p no:cacheprovider --hypothesis-seed=0 tests/python/test_fuzz_cases.py
 
 fuzz-explore: fuzz-build setup
-	$(call fuzz_targets,$(FUZZ_TARGETS:%=%:$(FUZZ_SECONDS)),-max_total_time=$$limit)
+	$(call fuzz_targets,$(FUZZ_TARGETS:%=%:$(FUZZ_SECONDS)),-max_total_time=$$limit,$(FUZZ_GROWN))
 	SPHWALL_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(VPY) -m pytest -q -p no:cacheprovider tests/python/test_fuzz_cases.py
 
-fuzz-merge: fuzz-build
-	@for t in $(FUZZ_TARGETS); do \
-	  mkdir -p fuzz/corpus/$$t; \
-	  ./$(FUZZ_BUILD)/$$t -merge=1 -max_len=4096 fuzz/corpus/$$t $(FUZZ_BUILD)/corpus/$$t 2>&1 | tail -1; \
-	done
+fuzz-seeds: fuzz-build
+	$(PYTHON) fuzz/tools/pick_seeds.py $(FUZZ_BUILD) $(FUZZ_SEEDS) $(FUZZ_TARGETS)
 
 clean-hardening:
 	rm -rf $(ASAN_BUILD) $(ASAN_PY) $(VG_BUILD) $(FUZZ_BUILD)
