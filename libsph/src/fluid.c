@@ -76,7 +76,7 @@ static void fluid_rates_reference(sph_world *w)
     const int nf = w->n_fluid;
     const sph_grid *g = &w->grid;
     const sph_pair_consts k = sph_pair_setup(w);
-    const double vol0 = w->d0 * w->d0;                  /* V0 of Eq. 16 (2D: d0^2, METHOD.md) */
+    const double vol0 = w->d0 * w->d0;                  /* V0 of Eq. 16 (2D: d0^2, docs/method.md) */
     const double diff = w->diffusion * w->c * w->h * vol0; /* 0.4 c h V0 of Eq. 16 */
     /* optional: diffuse only the departure from the hydrostatic density
      * (Fourtakas et al. 2019), rho^H_i - rho^H_j = rho0 g.r_ij / c^2 */

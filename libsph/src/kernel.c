@@ -1,7 +1,7 @@
 /* The cubic spline kernel (Monaghan & Lattanzio 1985) and the wall integrals
  * of the non-discrete wall: Petkovsek, Dzebo, Cetina, Zagar (2010),
  * "Application of Non-Discrete Boundaries with Friction to Smoothed Particle
- * Hydrodynamics", J. Mech. Eng. 56, Eqs. 11-12 (see shared/docs/METHOD.md).
+ * Hydrodynamics", J. Mech. Eng. 56, Eqs. 11-12 (docs/method.md derives the 2D integral).
  *
  * Everything is in units of h: q = l/h is the particle's distance from the
  * wall, s, u, v are positions along the wall measured from the foot of the
