@@ -44,9 +44,17 @@ import tomli_w
 
 from ._sph import ffi, lib
 
-# Names used in case files for the library's enums.
-INTEGRATORS = ("verlet", "predictor-corrector")
-VISCOSITIES = ("eddy", "artificial", "laminar", "laminar-sps")  # order of sph_viscosity
+def _enum_names(name_of) -> tuple[str, ...]:
+    """The names the library gives an enum's values 0, 1, ... (until NULL)."""
+    out = []
+    while (s := name_of(len(out))) != ffi.NULL:
+        out.append(ffi.string(s).decode())
+    return tuple(out)
+
+
+# Names used in case files for the library's enums, in their order.
+INTEGRATORS = _enum_names(lib.sph_integrator_name)
+VISCOSITIES = _enum_names(lib.sph_viscosity_name)
 
 # Martin & Moyce (1952) column width a = 2.25 in, and the paper's 50 particles across it.
 MM_WIDTH = 0.05715

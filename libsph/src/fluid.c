@@ -68,6 +68,21 @@ static double sps_stress(sph_world *w)
     return nut_max;
 }
 
+/* sph_viscosity's names and docs, in its order */
+static const char *const viscosity_names[] = {"eddy", "artificial", "laminar", "laminar-sps"};
+static const char *const viscosity_docs[] = {
+    "the paper's eddy viscosity nu = a h^2 |v_ij| / |r_ij| (Eqs. 8, 10; eddy_a)",
+    "Monaghan (1992) artificial viscosity (artificial_alpha)",
+    "laminar viscosity of Lo & Shao (2002) (laminar_nu)",
+    "laminar + sub-particle-scale turbulence of Dalrymple & Rogers (2006) (laminar_nu, sps_smagorinsky, sps_blin)"};
+
+const char *sph_viscosity_name(int v)
+{
+    return v >= 0 && v < (int)(sizeof viscosity_names / sizeof viscosity_names[0]) ? viscosity_names[v] : NULL;
+}
+
+const char *sph_viscosity_doc(int v) { return sph_viscosity_name(v) ? viscosity_docs[v] : NULL; }
+
 /* The reference loop: every viscosity, SPS included, through the shared pair
  * terms of pair.h. The half-block loop below is the fast path for the others and
  * must agree with this one to rounding (tested). */

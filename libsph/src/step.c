@@ -22,6 +22,19 @@ double sph_clock(void)
 #endif
 }
 
+/* sph_integrator's names and docs, in its order */
+static const char *const integrator_names[] = {"verlet", "predictor-corrector"};
+static const char *const integrator_docs[] = {
+    "SPHysics Verlet: leapfrog over 2 dt with an Euler step every verlet_euler_every steps (one rate evaluation)",
+    "predictor-corrector of Monaghan (1989), as SPHysics (two rate evaluations a step)"};
+
+const char *sph_integrator_name(int i)
+{
+    return i >= 0 && i < (int)(sizeof integrator_names / sizeof integrator_names[0]) ? integrator_names[i] : NULL;
+}
+
+const char *sph_integrator_doc(int i) { return sph_integrator_name(i) ? integrator_docs[i] : NULL; }
+
 static const char *const stage_names[] = {"neighbours", "fluid", "wall", "integrate", "check"};
 
 const char *sph_stage_name(sph_stage s)

@@ -189,7 +189,7 @@ static sph_status validate_def(sph_world *w, const sph_world_def *def)
     NEED_NONNEGATIVE(sound_speed);
     if (!finite3(def->gravity, dim))
         return sph_fail(w, SPH_ERR_INVALID, "def.gravity must be finite");
-    if ((unsigned)def->viscosity > (unsigned)SPH_VISCOSITY_LAMINAR_SPS)
+    if (!sph_viscosity_name((int)def->viscosity))
         return sph_fail(w, SPH_ERR_INVALID, "def.viscosity %d is not a known viscosity", (int)def->viscosity);
     NEED_NONNEGATIVE(eddy_a);
     NEED_NONNEGATIVE(artificial_alpha);
@@ -203,7 +203,7 @@ static sph_status validate_def(sph_world *w, const sph_world_def *def)
     if (def->diffusion_hydrostatic != 0 && def->diffusion_hydrostatic != 1)
         return sph_fail(w, SPH_ERR_INVALID, "def.diffusion_hydrostatic must be 0 or 1, got %d",
                         def->diffusion_hydrostatic);
-    if (def->integrator != SPH_INTEGRATOR_VERLET && def->integrator != SPH_INTEGRATOR_PREDICTOR_CORRECTOR)
+    if (!sph_integrator_name((int)def->integrator))
         return sph_fail(w, SPH_ERR_INVALID, "def.integrator %d is not a known integrator", (int)def->integrator);
     if (def->verlet_euler_every < 1)
         return sph_fail(w, SPH_ERR_INVALID, "def.verlet_euler_every must be >= 1, got %d",

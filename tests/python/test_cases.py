@@ -291,3 +291,14 @@ def test_wall_methods_page_is_up_to_date():
 
     page = Path(__file__).resolve().parents[2] / "docs" / "wall-methods.md"
     assert page.read_text() == methods_markdown(wall_methods()), "run: sphwall methods --markdown > " + str(page)
+
+
+def test_enum_names_come_from_the_library_in_its_order():
+    from sphwall.cases import INTEGRATORS, VISCOSITIES
+
+    lib = sphwall.lib
+    assert INTEGRATORS.index("predictor-corrector") == lib.SPH_INTEGRATOR_PREDICTOR_CORRECTOR
+    assert VISCOSITIES.index("laminar-sps") == lib.SPH_VISCOSITY_LAMINAR_SPS
+    assert len(VISCOSITIES) == lib.SPH_VISCOSITY_LAMINAR_SPS + 1 and len(INTEGRATORS) == 2
+    assert all(sphwall.ffi.string(lib.sph_viscosity_doc(k)) for k in range(len(VISCOSITIES)))
+    assert lib.sph_viscosity_name(-1) == sphwall.ffi.NULL and lib.sph_integrator_doc(2) == sphwall.ffi.NULL

@@ -174,6 +174,12 @@ const char *sph_version(void);
 /* "SPH_OK", "SPH_ERR_INVALID", ...; for calls on a const world, whose
  * refusals cannot leave a message. */
 const char *sph_status_name(sph_status status);
+/* The integrators and viscosities as case files name them ("verlet",
+ * "laminar-sps", ...) with a one-line doc; NULL when out of range. */
+const char *sph_integrator_name(int integrator);
+const char *sph_integrator_doc(int integrator);
+const char *sph_viscosity_name(int viscosity);
+const char *sph_viscosity_doc(int viscosity);
 
 /* A def filled with the documented defaults. Set d0, the particles and the walls. */
 sph_world_def sph_default_world_def(void);
