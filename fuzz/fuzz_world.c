@@ -243,8 +243,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         const size_t at = real ? double_fields[fuzz_below(&in, COUNT(double_fields))]
                                : int_fields[fuzz_below(&in, COUNT(int_fields))];
         if (at != WALL_PARAM) {
-            const int iv = (int)v; /* an int from fuzz_int: exact */
-            memcpy((char *)&d + at, real ? (const void *)&v : (const void *)&iv, real ? sizeof v : sizeof iv);
+            if (real) {
+                memcpy((char *)&d + at, &v, sizeof v);
+            } else {
+                const int iv = (int)v; /* from fuzz_int: exact */
+                memcpy((char *)&d + at, &iv, sizeof iv);
+            }
             continue;
         }
         if (d.n_wall_params == MAX_WALL_PARAMS) continue;

@@ -59,7 +59,7 @@ class Profile:
 
     seconds: dict[str, float]  # stage name -> [s]
     steps: int
-    rate_evaluations: int  # 1 per Verlet step, 2 per predictor-corrector step
+    rate_evaluations: int  # 1 per Verlet step, 2 per predictor-corrector or symplectic step
     fluid_pairs: float  # ordered fluid pairs closer than 2h, summed over the evaluations
 
     @property

@@ -23,10 +23,11 @@ double sph_clock(void)
 }
 
 /* sph_integrator's names and docs, in its order */
-static const char *const integrator_names[] = {"verlet", "predictor-corrector"};
+static const char *const integrator_names[] = {"verlet", "predictor-corrector", "symplectic"};
 static const char *const integrator_docs[] = {
     "SPHysics Verlet: leapfrog over 2 dt with an Euler step every verlet_euler_every steps (one rate evaluation)",
-    "predictor-corrector of Monaghan (1989), as SPHysics (two rate evaluations a step)"};
+    "predictor-corrector of Monaghan (1989), as SPHysics (two rate evaluations a step)",
+    "symplectic kick-drift-kick position Verlet, as DualSPHysics by default (two rate evaluations a step)"};
 
 const char *sph_integrator_name(int i)
 {
@@ -268,15 +269,13 @@ static void verlet_update(sph_world *w, double dt)
     w->have_history = 1;
 }
 
-/* Predictor-corrector (Monaghan 1989; the SPHysics form): predict to the
- * half step with the rates at n, evaluate the rates there, correct the half
- * step, and extrapolate: y^{n+1} = 2 y^{n+1/2} - y^n. Positions use the
- * corrected half-step velocity. Two rate evaluations per step. */
-static sph_status pc_update(sph_world *w, double dt)
+/* The half step both two-stage integrators start with: the start level y^n
+ * goes into the *_old arrays, then x, v, rho move by dt/2 with the rates at
+ * n, and the rates are evaluated there. */
+static sph_status half_step(sph_world *w, double dt)
 {
     const int n = w->n, nf = w->n_fluid, dim = w->dim;
     const double half = 0.5 * dt;
-    /* the start level y^n goes into the *_old arrays (pos_old is the acc-free copy) */
     for (int d = 0; d < dim; d++) {
         double *x = w->pos[d], *v = w->vel[d], *vo = w->vel_old[d], *xo = w->pos_old[d];
         const double *a = w->rates.acc[d];
@@ -296,6 +295,18 @@ static sph_status pc_update(sph_world *w, double dt)
     w->in_substep = 1;
     sph_status st = sph_compute_rates(w);
     w->in_substep = 0;
+    return st;
+}
+
+/* Predictor-corrector (Monaghan 1989; the SPHysics form): the half step,
+ * then the half step corrected with the rates there and extrapolated:
+ * y^{n+1} = 2 y^{n+1/2} - y^n. Positions use the corrected half-step
+ * velocity. Two rate evaluations per step. */
+static sph_status pc_update(sph_world *w, double dt)
+{
+    const int n = w->n, nf = w->n_fluid, dim = w->dim;
+    const double half = 0.5 * dt;
+    sph_status st = half_step(w, dt);
     if (st) return st;
     for (int d = 0; d < dim; d++) {
         double *x = w->pos[d], *v = w->vel[d];
@@ -317,6 +328,41 @@ static sph_status pc_update(sph_world *w, double dt)
     return SPH_OK;
 }
 
+/* Symplectic position Verlet, kick-drift-kick (Leimkuhler, Reich & Skeel
+ * 1996), in the form DualSPHysics runs by default (JSphCpu.cpp,
+ * JSphCpu::ComputeSymplecticPre and JSphCpu::ComputeSymplecticCorr): the
+ * half step, then with the rates at n+1/2
+ *   v^{n+1} = v^n + dt a^{n+1/2},   x^{n+1} = x^n + dt (v^n + v^{n+1}) / 2,
+ *   rho^{n+1} = rho^n (2 - e) / (2 + e),   e = -dt (drho / rho)^{n+1/2},
+ * the density from d ln(rho)/dt by the trapezoidal rule (it stays positive).
+ * Positions and velocities are the predictor-corrector's in exact
+ * arithmetic (2 y^{n+1/2} - y^n is the same update); the density is not, and
+ * neither are the rounding errors. Two rate evaluations per step. */
+static sph_status symplectic_update(sph_world *w, double dt)
+{
+    const int n = w->n, nf = w->n_fluid, dim = w->dim;
+    const double half = 0.5 * dt;
+    sph_status st = half_step(w, dt);
+    if (st) return st;
+    for (int d = 0; d < dim; d++) {
+        double *x = w->pos[d], *v = w->vel[d];
+        const double *vo = w->vel_old[d], *xo = w->pos_old[d], *a = w->rates.acc[d];
+#pragma omp parallel for schedule(static) num_threads(w->n_threads)
+        for (int i = 0; i < nf; i++) {
+            const double v_new = vo[i] + dt * a[i];
+            x[i] = xo[i] + half * (vo[i] + v_new);
+            v[i] = v_new;
+        }
+    }
+#pragma omp parallel for schedule(static) num_threads(w->n_threads)
+    for (int i = 0; i < n; i++) {
+        const double e = -dt * w->rates.drho[i] / w->rho[i];
+        w->rho[i] = w->rho_old[i] * (2.0 - e) / (2.0 + e);
+    }
+    w->have_history = 0; /* needs no history; a switch to Verlet starts with Euler */
+    return SPH_OK;
+}
+
 sph_status sph_world_step(sph_world *w)
 {
     if (!w) return SPH_ERR_INVALID;
@@ -329,7 +375,9 @@ sph_status sph_world_step(sph_world *w)
         verlet_update(w, dt);
     } else {
         lap(w, SPH_STAGE_INTEGRATE, &t0);
-        if ((st = pc_update(w, dt))) return st; /* times its own rate evaluation */
+        /* each times its own second rate evaluation */
+        st = w->integrator == SPH_INTEGRATOR_SYMPLECTIC ? symplectic_update(w, dt) : pc_update(w, dt);
+        if (st) return st;
         t0 = sph_clock();
     }
     if (w->wall->update) w->wall->update(w, dt);

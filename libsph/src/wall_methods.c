@@ -2,6 +2,7 @@
  * parameters: list them, fill them from a def, fingerprint them.
  * Adding a method: write wall_<name>.c with a const sph_wall_method
  * sph_wall_<name>, and add X(name) here. */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -113,7 +114,9 @@ sph_status sph_wall_params_resolve(sph_world *w, const sph_world_def *def)
         const sph_param_info *p = &m->params[k].info;
         const double v = pv->value;
         const int whole = p->kind != SPH_PARAM_REAL;
-        if (!isfinite(v) || (whole && v != floor(v)) || v < p->min || v > p->max || (p->min_exclusive && v == p->min)) {
+        /* a whole number must also fit the int it is stored in */
+        const int bad_whole = whole && (v != floor(v) || !(v >= INT_MIN && v <= INT_MAX));
+        if (!isfinite(v) || bad_whole || v < p->min || v > p->max || (p->min_exclusive && v == p->min)) {
             char upper[64] = "";
             if (isfinite(p->max)) snprintf(upper, sizeof upper, " and <= %g", p->max);
             return sph_fail(w, SPH_ERR_INVALID, "def.wall_params: %s.%s = %g must be %s %s %g%s%s%s%s", m->name, p->name,

@@ -86,11 +86,11 @@ static unsigned long long run_hash(int threads, sph_integrator integrator, const
 }
 
 /* Bitwise the same state after many steps on 1, 2 and 4 threads, for every
- * wall method and both integrators. */
+ * wall method and every integrator. */
 void test_threads_bitwise(void)
 {
     for (int m = 0; m < sph_wall_method_count(); m++)
-        for (int integ = 0; integ < 2; integ++) {
+        for (int integ = 0; sph_integrator_name(integ); integ++) {
             const char *name = sph_wall_method_name(m);
             unsigned long long h1 = run_hash(1, (sph_integrator)integ, name, 200);
             unsigned long long h2 = run_hash(2, (sph_integrator)integ, name, 200);
@@ -108,12 +108,12 @@ static double other_value(const sph_param_info *p)
 }
 
 /* A world loaded from a checkpoint continues bitwise like the one that saved
- * it, for every wall method and both integrators; a world with other
+ * it, for every wall method and every integrator; a world with other
  * parameters, its wall method's own included, refuses the state. */
 void test_checkpoint_bitwise(void)
 {
     for (int m = 0; m < sph_wall_method_count(); m++)
-        for (int integ = 0; integ < 2; integ++) {
+        for (int integ = 0; sph_integrator_name(integ); integ++) {
             const char *name = sph_wall_method_name(m);
             test_tank t;
             test_tank_init(&t, 20, 10, 0.005);
@@ -552,10 +552,10 @@ void test_fast_loop_matches_reference(void)
 }
 
 /* The stage profile counts what ran: steps, rate evaluations (two per
- * predictor-corrector step), pairs, and some time in every stage. */
+ * predictor-corrector or symplectic step), pairs, and some time in every stage. */
 void test_profile_counts(void)
 {
-    for (int integ = 0; integ < 2; integ++) {
+    for (int integ = 0; sph_integrator_name(integ); integ++) {
         test_tank t;
         test_tank_init(&t, 20, 10, 0.005);
         t.def.integrator = (sph_integrator)integ;
@@ -564,7 +564,8 @@ void test_profile_counts(void)
         REQUIRE(sph_world_advance(w, 1e9, 50) == SPH_OK, "%s", sph_world_message(w));
         sph_profile pr;
         REQUIRE(sph_world_profile(w, &pr) == SPH_OK, "profile");
-        CHECK(pr.steps == 50 && pr.rate_evaluations == 50 * (integ + 1), "steps %ld evaluations %ld", pr.steps,
+        const long per_step = integ == SPH_INTEGRATOR_VERLET ? 1 : 2;
+        CHECK(pr.steps == 50 && pr.rate_evaluations == 50 * per_step, "steps %ld evaluations %ld", pr.steps,
               pr.rate_evaluations);
         /* a lattice of spacing d0 with h = 1.2 d0: 20 neighbours inside 2h in the bulk (fewer at edges) */
         const double per = pr.fluid_pairs / pr.rate_evaluations / 200.0;
@@ -578,4 +579,70 @@ void test_profile_counts(void)
         sph_world_destroy(w);
         test_tank_free(&t);
     }
+}
+
+/* One integrator's state after t_end with a fixed step dt: positions, velocities and densities of the fluid. */
+static void fixed_step_state(sph_integrator integ, double dt, double t_end, double *out, int n)
+{
+    test_tank t;
+    test_tank_init(&t, 20, 10, 0.005);
+    double *vel = calloc(2 * (size_t)n, sizeof(double));
+    for (int i = 0; i < n; i++) /* a smooth swirl, 5 cm/s */
+        vel[2 * i] = 0.05 * sin(3.14159265358979323846 * t.pos[2 * i + 1] / t.depth);
+    t.def.vel = vel;
+    t.def.integrator = integ;
+    t.def.dt_fixed = dt;
+    sph_world *w = test_create(&t.def);
+    if (w) {
+        /* a whole number of steps: dt_fixed * k reaches t_end to rounding */
+        const long steps = lround(t_end / dt);
+        CHECK(sph_world_advance(w, 1e9, steps) == SPH_OK, "%s", sph_world_message(w));
+        const double *f[5];
+        sph_world_field(w, SPH_FIELD_X, &f[0]);
+        sph_world_field(w, SPH_FIELD_Y, &f[1]);
+        sph_world_field(w, SPH_FIELD_VX, &f[2]);
+        sph_world_field(w, SPH_FIELD_VY, &f[3]);
+        sph_world_field(w, SPH_FIELD_RHO, &f[4]);
+        for (int k = 0; k < 5; k++)
+            for (int i = 0; i < n; i++) out[k * n + i] = f[k][i];
+        sph_world_destroy(w);
+    }
+    free(vel);
+    test_tank_free(&t);
+}
+
+/* The largest difference of positions (in d0), velocities (in the swirl's
+ * 5 cm/s) and densities (in rho0 g H / c^2, the hydrostatic range). */
+static double state_difference(const double *a, const double *b, int n)
+{
+    const double scale[5] = {0.005, 0.005, 0.05, 0.05, 1000.0 * 9.81 * 0.05 / (100.0 * 2.0 * 9.81 * 0.05)};
+    double e = 0.0;
+    for (int k = 0; k < 5; k++)
+        for (int i = 0; i < n; i++) e = fmax(e, fabs(a[k * n + i] - b[k * n + i]) / scale[k]);
+    return e;
+}
+
+/* Each integrator converges at its order: halving a fixed step divides the
+ * error (estimated from three steps, Richardson) by 2^order. */
+void test_integrator_order(void)
+{
+    const int n = 200;
+    const double dt = 1e-4, t_end = 0.02;
+    double *s1 = malloc(5 * (size_t)n * sizeof(double)), *s2 = malloc(5 * (size_t)n * sizeof(double)),
+           *s4 = malloc(5 * (size_t)n * sizeof(double));
+    /* measured 1.77 (Verlet: its Euler step every 40 costs some order), 2.10 and 2.10 */
+    const double min_order[] = {1.5, 1.8, 1.8};
+    for (int integ = 0; sph_integrator_name(integ); integ++) {
+        fixed_step_state((sph_integrator)integ, dt, t_end, s1, n);
+        fixed_step_state((sph_integrator)integ, dt / 2, t_end, s2, n);
+        fixed_step_state((sph_integrator)integ, dt / 4, t_end, s4, n);
+        const double e1 = state_difference(s1, s2, n), e2 = state_difference(s2, s4, n);
+        const double order = log2(e1 / e2);
+        MEASURED("%s: difference %.3g (dt against dt/2), %.3g (dt/2 against dt/4): order %.2f",
+                 sph_integrator_name(integ), e1, e2, order);
+        CHECK(order > min_order[integ], "%s: order %.2f", sph_integrator_name(integ), order);
+    }
+    free(s1);
+    free(s2);
+    free(s4);
 }

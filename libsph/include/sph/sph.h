@@ -35,7 +35,8 @@ typedef enum sph_status {
 
 typedef enum sph_integrator {
     SPH_INTEGRATOR_VERLET = 0,             /* SPHysics Verlet with an Euler step every N (paper Sec. 1) */
-    SPH_INTEGRATOR_PREDICTOR_CORRECTOR = 1 /* Monaghan (1989), as in SPHysics */
+    SPH_INTEGRATOR_PREDICTOR_CORRECTOR = 1, /* Monaghan (1989), as in SPHysics */
+    SPH_INTEGRATOR_SYMPLECTIC = 2           /* kick-drift-kick position Verlet, as DualSPHysics by default */
 } sph_integrator;
 
 /* The viscosity of the fluid (and of dynamic wall particles). */
@@ -163,7 +164,7 @@ typedef enum sph_stage {
 typedef struct sph_profile {
     double seconds[5];     /* wall-clock time per sph_stage since the last reset [s] */
     long steps;            /* steps timed */
-    long rate_evaluations; /* 1 per Verlet step, 2 per predictor-corrector step */
+    long rate_evaluations; /* 1 per Verlet step, 2 per predictor-corrector or symplectic step */
     double fluid_pairs;    /* ordered fluid pairs (i, j) closer than 2h, summed over the evaluations */
 } sph_profile;
 
