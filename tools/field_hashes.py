@@ -1,0 +1,43 @@
+"""Hashes of every field after 2,000 steps of the n2 = 2 Martin & Moyce column
+(50 x 100 particles), for each wall method and integrator of this build.
+
+A refactor that must leave results bitwise the same is checked by running this
+on the build before and after and comparing the two files:
+
+    .venv/bin/python tools/field_hashes.py before.json   # on the old commit
+    .venv/bin/python tools/field_hashes.py after.json    # on the new one
+    diff before.json after.json
+"""
+import hashlib
+import json
+import sys
+
+import numpy
+
+from sphwall.cases import INTEGRATORS, martin_moyce, wall_method_names
+from sphwall.simulation import Simulation
+
+FIELDS = ("x", "y", "vx", "vy", "rho", "p", "mass", "ax", "ay", "drho", "gamma")
+
+
+def field_hash(sim: Simulation) -> str:
+    h = hashlib.sha256()
+    for name in FIELDS:
+        h.update(numpy.ascontiguousarray(sim.field(name, copy=True)).tobytes())
+    return h.hexdigest()[:16]
+
+
+def main(out: str, steps: int = 2000) -> None:
+    result = {}
+    for wall in wall_method_names():
+        for integrator in INTEGRATORS:
+            sim = Simulation(martin_moyce(n2=2, np=5000, wall=wall, integrator=integrator, until=10.0), n_threads=2)
+            sim.step(steps)
+            result[f"{wall}/{integrator}"] = {"hash": field_hash(sim), "t": sim.time, "particles": sim.particle_count}
+            print(wall, integrator, result[f"{wall}/{integrator}"], flush=True)
+    with open(out, "w") as f:
+        json.dump(result, f, indent=1)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
