@@ -299,6 +299,6 @@ def test_enum_names_come_from_the_library_in_its_order():
     lib = sphwall.lib
     assert INTEGRATORS.index("predictor-corrector") == lib.SPH_INTEGRATOR_PREDICTOR_CORRECTOR
     assert VISCOSITIES.index("laminar-sps") == lib.SPH_VISCOSITY_LAMINAR_SPS
-    assert len(VISCOSITIES) == lib.SPH_VISCOSITY_LAMINAR_SPS + 1 and len(INTEGRATORS) == 2
+    assert len(VISCOSITIES) == lib.SPH_VISCOSITY_LAMINAR_SPS + 1 and len(INTEGRATORS) == lib.SPH_INTEGRATOR_SYMPLECTIC + 1
     assert all(sphwall.ffi.string(lib.sph_viscosity_doc(k)) for k in range(len(VISCOSITIES)))
-    assert lib.sph_viscosity_name(-1) == sphwall.ffi.NULL and lib.sph_integrator_doc(2) == sphwall.ffi.NULL
+    assert lib.sph_viscosity_name(-1) == sphwall.ffi.NULL and lib.sph_integrator_doc(len(INTEGRATORS)) == sphwall.ffi.NULL
