@@ -89,13 +89,13 @@ static double wall_param(const sph_world_def *d, const char *name, double fallba
 /* An upper bound of the wall particles a particle method would place
  * (mirrors sph_wall_particles_place: rows of len/spacing plus the overruns).
  * Any method with a parameter "spacing" (in d0) places particles, in
- * "layers" rows (default 1). */
+ * "layers" rows (default 1), the first "depth" (in d0, default 0) behind the line. */
 static double wall_particle_bound(const sph_world_def *d)
 {
     const double spacing = wall_param(d, "spacing", NAN);
     if (isnan(spacing)) return 0.0;
     const double sp = spacing * d->d0, layers = wall_param(d, "layers", 1.0);
-    const double overrun = fmax(sp, layers * 0.5 * d->d0);
+    const double overrun = wall_param(d, "depth", 0.0) * d->d0 + fmax(sp, layers * 0.5 * d->d0);
     double total = 0.0;
     for (int k = 0; k < d->n_walls; k++) {
         const sph_wall_segment *s = &d->walls[k];

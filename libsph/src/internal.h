@@ -177,13 +177,13 @@ typedef struct sph_wall_particles {
     double *normal[2]; /* unit normal into the fluid, of the wall each particle belongs to */
     int *wall;         /* that wall's index */
 } sph_wall_particles;
-/* Appends particles along every wall: `layers` rows, row k at k * gap
- * behind the wall line and shifted along it by k * stagger, spacing
+/* Appends particles along every wall: `layers` rows, row k at
+ * depth + k * gap behind the wall line and shifted along it by k * stagger, spacing
  * `spacing` along the wall. Rows run on past the wall's ends by `overrun`
  * so that corners are filled; a particle closer than spacing/2 to one
  * already placed, or on the fluid side of the walls, is left out. */
-sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double spacing, int layers, double gap,
-                                    double stagger, double overrun, double mass);
+sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double spacing, int layers, double depth,
+                                    double gap, double stagger, double overrun, double mass);
 void sph_wall_particles_free(sph_wall_particles *wp);
 
 /* grid.c */

@@ -11,6 +11,25 @@
  * particle approaching compresses them, and their pressure pushes it back
  * through the ordinary pair terms of Eq. 8 (with the fluid's viscosity).
  * The density flux of Eq. 16 acts between fluid particles only.
+ *
+ * Two choices follow the reference codes (docs/fidelity-notes.md):
+ *  - `depth`: how far behind the wall line the first row lies. SPHysics 2D
+ *    places the inner row on its box lines and the fluid's first row one dx
+ *    away (SPHYSICSgen_2D.f: boundaries_left/_bottom put the inner row at
+ *    i*dx, k*dz and the outer one at (i -/+ 0.5) dx, (k - 0.5) dz; fill_part
+ *    keeps fluid only above z > 0.25 dz, i.e. from z = dz); DualSPHysics'
+ *    GenCase does the same on its dp lattice. Our cases put the fluid d0/2
+ *    in front of the wall line, so depth = 0.5 d0 reproduces the references'
+ *    one d0 between the fluid and the inner row, with the wall line half
+ *    way (where a crossing is detected). depth = 0 is the earlier layout.
+ *  - `rho_min`: "rho0" keeps a wall particle's density >= rho0 (pressure
+ *    >= 0), as DualSPHysics does for every integrator (JSphCpu.cpp:
+ *    ComputeVelrhoBound, ComputeSymplecticPre, "to avoid fluid particles
+ *    being absorbed by boundary ones") and SPHysics 2D for its
+ *    predictor-corrector and symplectic steps (step_predictor_corrector_2D.f,
+ *    step_symplectic_2D.f, the Hughes & Graham 2009 correction every
+ *    ndt_DBCPerform steps); SPHysics' Verlet (step_verlet_2D.f) does not.
+ *    "none" lets it fall below rho0, as SPHysics' Verlet.
  */
 #include <math.h>
 #include <stddef.h>
@@ -21,7 +40,11 @@
 typedef struct dynamic_params {
     int layers;
     double spacing; /* along the wall, / d0 */
+    double depth;   /* first row behind the wall line, / d0 */
+    int rho_min;    /* RHO_MIN_NONE or RHO_MIN_RHO0 */
 } dynamic_params;
+
+enum { RHO_MIN_NONE, RHO_MIN_RHO0 };
 
 /* Spacings far below h cost O(n^2) a step and can run to billions of particles (docs/hardening.md, L4). */
 static const sph_wall_param params[] = {
@@ -29,6 +52,12 @@ static const sph_wall_param params[] = {
      offsetof(dynamic_params, layers)},
     {{"spacing", SPH_PARAM_REAL, 1.0, 0.05, INFINITY, 0, "d0", "", "wall particle spacing along the wall"},
      offsetof(dynamic_params, spacing)},
+    {{"depth", SPH_PARAM_REAL, 0.5, 0.0, 16.0, 0, "d0", "",
+      "first row behind the wall line (0.5: the fluid starts d0 from it, as SPHysics and DualSPHysics)"},
+     offsetof(dynamic_params, depth)},
+    {{"rho_min", SPH_PARAM_CHOICE, RHO_MIN_RHO0, 0, 1, 0, "", "none|rho0",
+      "floor of the wall particles' density: rho0 (DualSPHysics; SPHysics PC/symplectic) or none (SPHysics Verlet)"},
+     offsetof(dynamic_params, rho_min)},
 };
 
 typedef struct dynamic_state {
@@ -43,8 +72,25 @@ static sph_status init(sph_world *w)
     const dynamic_params *pm = w->wall_params;
     const double sp = pm->spacing * w->d0, gap = 0.5 * w->d0;
     const int layers = pm->layers;
-    /* each wall particle stands for the area sp x gap of wall material */
-    return sph_wall_particles_place(w, &ds->wp, sp, layers, gap, 0.5 * sp, layers * gap, w->rho0 * sp * gap);
+    const double depth = pm->depth * w->d0;
+    /* each wall particle stands for the area sp x gap of wall material (SPHysics: 0.5 rho dx dz,
+     * SPHYSICSgen_2D.f p_boundaries) */
+    return sph_wall_particles_place(w, &ds->wp, sp, layers, depth, gap, 0.5 * sp, depth + layers * gap,
+                                    w->rho0 * sp * gap);
+}
+
+/* The density floor, before each rate evaluation (so the predictor-corrector's
+ * half step is held too): rho >= rho0, and the pressure of Eq. 7 with it. */
+static void before_rates(sph_world *w)
+{
+    const dynamic_params *pm = w->wall_params;
+    if (pm->rho_min != RHO_MIN_RHO0) return;
+    const double rho0 = w->rho0;
+    for (int i = w->n_fluid; i < w->n; i++)
+        if (w->rho[i] < rho0) {
+            w->rho[i] = rho0;
+            w->p[i] = 0.0;
+        }
 }
 
 static void destroy(sph_world *w)
@@ -109,5 +155,6 @@ const sph_wall_method sph_wall_dynamic = {
     .params_size = sizeof(dynamic_params),
     .init = init,
     .destroy = destroy,
+    .before_rates = before_rates,
     .add_rates = add_rates,
 };

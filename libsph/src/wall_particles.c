@@ -42,8 +42,8 @@ static int push(candidates *c, double x, double y, int wall)
     return 1;
 }
 
-sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double spacing, int layers, double gap,
-                                    double stagger, double overrun, double mass)
+sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double spacing, int layers, double depth,
+                                    double gap, double stagger, double overrun, double mass)
 {
     /* refuse before placing anything: a spacing and a mass that are numbers
      * (a huge spacing overflows sp x gap), and a count that fits an int, with room */
@@ -79,7 +79,8 @@ sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double
                     const int beyond = u < 0.0 || u > len;
                     if (beyond != pass || u < -overrun - 1e-9 * spacing || u > len + overrun + 1e-9 * spacing)
                         continue;
-                    const double px = s->a[0] + u * tx - row * gap * nx, py = s->a[1] + u * ty - row * gap * ny;
+                    const double behind = depth + row * gap;
+                    const double px = s->a[0] + u * tx - behind * nx, py = s->a[1] + u * ty - behind * ny;
                     if (beyond) {
                         int kk;
                         double l;

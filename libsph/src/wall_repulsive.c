@@ -3,7 +3,8 @@
  *   J. Waterway, Port, Coastal and Ocean Eng. 125, 145-154;
  *   in the form of the SPHysics user guide (Gomez-Gesteira et al. 2007).
  *
- * One row of wall particles on each wall, spacing Db = spacing d0.
+ * One row of wall particles on each wall, `depth` behind the wall line
+ * (0.5 d0: the fluid starts d0 from it, as in SPHysics), spacing Db = spacing d0.
  * They take no part in the fluid's sums; each exerts on a fluid particle
  * the force per unit mass
  *   f = n R(psi) P(chi) eps(z, u_n),
@@ -15,7 +16,9 @@
  * interpolation; the guide's 2 pi over the same support would not sum to 1).
  * eps = eps(z) + eps(u_n) scales the force with depth and approach speed:
  *   eps(z) = 0.02 above the initial still-water level, |z|/h0 + 0.02 down to
- *   depth h0, 1 below; eps(u_n) = min(20 |u_n| / c, 1) when approaching, else 0.
+ *   depth h0, 1 below; eps(u_n) = min(eps_u |u_n| / c, 1) when approaching, else 0
+ *   (eps_u = 40 in SPHysics 2D's monaghanBC_2D.f, 20 in its guide).
+ * `receding` adds SPHysics' weaker A for a particle moving away from the wall.
  */
 #include <math.h>
 #include <stddef.h>
@@ -23,17 +26,41 @@
 
 #include "pair.h"
 
+/* defaults: SPHysics 2D's (depth 0.5, eps_u 40), but not its receding form, which loses a particle
+ * at the corner within 0.01 s of the column (docs/fidelity-notes.md); the earlier form: 0, 20, 0 */
+#define REP_DEPTH 0.5
+#define REP_EPS_U 40.0
+#define REP_RECEDING 0
+
 typedef struct repulsive_params {
     double spacing; /* Db / d0 */
     double coef;    /* A h / c^2 */
+    double depth;   /* the row behind the wall line, / d0 */
+    double eps_u;   /* eps(u_n) = min(eps_u |u_n| / c, 1) */
+    int receding;   /* SPHysics' weaker A for receding particles */
 } repulsive_params;
 
 /* Spacings far below h cost O(n^2) a step and can run to billions of particles (docs/hardening.md, L4). */
 static const sph_wall_param params[] = {
-    {{"spacing", SPH_PARAM_REAL, 0.5, 0.05, INFINITY, 0, "d0", "", "wall particle spacing Db along the wall"},
+    /* SPHysics 2D: dx (SPHYSICSgen_2D.f boundaries_left/_bottom, iBC = 1); P sums to 1 at any spacing */
+    {{"spacing", SPH_PARAM_REAL, 1.0, 0.05, INFINITY, 0, "d0", "", "wall particle spacing Db along the wall"},
      offsetof(repulsive_params, spacing)},
     {{"coef", SPH_PARAM_REAL, 0.01, 0.0, INFINITY, 0, "", "", "A = coef c^2 / h, the strength of R (Monaghan & Kos 1999)"},
      offsetof(repulsive_params, coef)},
+    /* SPHysics 2D places the row on its box lines and the fluid one dx from it
+     * (SPHYSICSgen_2D.f: boundaries_left/_bottom with iBC = 1, fill_part);
+     * our fluid starts d0/2 in front of the wall line, so 0.5 is SPHysics' layout */
+    {{"depth", SPH_PARAM_REAL, REP_DEPTH, 0.0, 16.0, 0, "d0", "",
+      "the row behind the wall line (0.5: the fluid starts d0 from it, as SPHysics)"},
+     offsetof(repulsive_params, depth)},
+    /* SPHysics 2D monaghanBC_2D.f: epsilon_dyn = 40 |u_normal| / cs0; the guide prints 20 */
+    {{"eps_u", SPH_PARAM_REAL, REP_EPS_U, 0.0, INFINITY, 0, "", "",
+      "eps(u_n) = min(eps_u |u_n| / c, 1) for approaching particles (SPHysics' code: 40, its guide: 20)"},
+     offsetof(repulsive_params, eps_u)},
+    /* SPHysics 2D monaghanBC_2D.f: for u_normal > 0, App = (0.01 c^2/beta^2 - c u_normal/beta)/h */
+    {{"receding", SPH_PARAM_FLAG, REP_RECEDING, 0, 1, 0, "", "",
+      "a receding particle feels A - c u_n sqrt(coef/0.01) / h (SPHysics monaghanBC), attractive past 0.01 c / beta"},
+     offsetof(repulsive_params, receding)},
 };
 
 typedef struct repulsive_state {
@@ -54,8 +81,9 @@ static sph_status init(sph_world *w)
     rs->surface = ytop + 0.5 * w->d0;
     rs->depth = ytop - ybot + w->d0;
     const double db = ((const repulsive_params *)w->wall_params)->spacing * w->d0;
-    /* one row on the wall line; it runs one spacing past the ends so that P sums to 1 up to a corner */
-    return sph_wall_particles_place(w, &rs->wp, db, 1, 0.0, 0.0, db, w->rho0 * db * w->d0);
+    /* one row `depth` behind the wall line; it runs one spacing past the ends so that P sums to 1 up to a corner */
+    const double depth = ((const repulsive_params *)w->wall_params)->depth * w->d0;
+    return sph_wall_particles_place(w, &rs->wp, db, 1, depth, 0.0, 0.0, depth + db, w->rho0 * db * w->d0);
 }
 
 static void destroy(sph_world *w)
@@ -75,6 +103,7 @@ static void add_rates(sph_world *w)
     const repulsive_params *pm = w->wall_params;
     const double h = w->h, db = pm->spacing * w->d0, pi = 3.14159265358979323846;
     const double A = pm->coef * w->c * w->c / h;
+    const double B = pm->receding ? w->c * sqrt(pm->coef / 0.01) / h : 0.0; /* c / (beta h), beta^2 = 0.01 / coef */
     const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
     const double *nx = rs->wp.normal[0], *ny = rs->wp.normal[1];
     double *ax = w->rates.acc[0], *ay = w->rates.acc[1];
@@ -97,10 +126,10 @@ static void add_rates(sph_world *w)
                 const double chi = fabs(dy * nx[q] - dx * ny[q]);
                 if (chi >= db) continue;
                 const double qq = fmax(psi / (2.0 * h), 1e-3); /* R is singular at the wall line */
-                const double R = A * (1.0 - qq) / sqrt(qq);
-                const double P = 0.5 * (1.0 + cos(pi * chi / db));
                 const double un = (vx[i] - vx[j]) * nx[q] + (vy[i] - vy[j]) * ny[q];
-                const double eu = un < 0.0 ? fmin(20.0 * -un / w->c, 1.0) : 0.0;
+                const double R = (un > 0.0 ? A - B * un : A) * (1.0 - qq) / sqrt(qq);
+                const double P = 0.5 * (1.0 + cos(pi * chi / db));
+                const double eu = un < 0.0 ? fmin(pm->eps_u * -un / w->c, 1.0) : 0.0;
                 const double f = R * P * (ez + eu);
                 sax += f * nx[q];
                 say += f * ny[q];

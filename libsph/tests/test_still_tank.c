@@ -101,10 +101,12 @@ typedef struct tank_bounds {
 static const tank_bounds bounds[] = {
     /* measured: 0.0175, 0.053 m/s, gap 0.28 .. 0.30 d0 */
     {"nondiscrete", 0.035, 0.10, 0.15, 0.45},
-    /* measured: 0.023, 0.075 m/s, gap 0.23 .. 0.27 d0 */
+    /* measured: 0.0155, 0.096 m/s, gap 0.39 .. 0.42 d0 (depth 0.5, rho_min rho0; before: 0.023,
+     * 0.075 m/s, 0.23 .. 0.27 d0) */
     {"dynamic", 0.045, 0.15, 0.12, 0.45},
-    /* measured: 0.297, 0.55 m/s, gap 0.88 .. 1.15 d0: the repulsion holds the
-     * fluid a spacing off the wall and nothing supports it along a side wall */
+    /* measured: 0.168, 0.32 m/s, gap 0.71 .. 0.77 d0 (depth 0.5, spacing 1, eps_u 40; before:
+     * 0.297, 0.55 m/s, 0.88 .. 1.15 d0): the repulsion holds the fluid off the wall and
+     * nothing supports it along a side wall */
     {"repulsive", 0.40, 0.80, 0.5, 1.5},
 };
 

@@ -238,11 +238,12 @@ def test_wall_method_tables():
     assert case.solver.wall_params == {"repulsive": {"spacing": 0.25}, "dynamic": {"layers": 3}}
     assert Case.from_toml(case.to_toml()) == case
     sim = Simulation(case, n_threads=1)
-    assert sim.wall_params == {"spacing": 0.25, "coef": 0.01}  # the table of the method in use, defaults filled
+    assert sim.wall_params == {"spacing": 0.25, "coef": 0.01, "depth": 0.5, "eps_u": 40.0, "receding": False}  # the table of the method in use, defaults filled
     assert sim.particle_count - sim.fluid_count > 0
-    assert case.resolved().solver.wall_params["repulsive"] == {"spacing": 0.25, "coef": 0.01}
+    assert case.resolved().solver.wall_params["repulsive"] == {"spacing": 0.25, "coef": 0.01, "depth": 0.5, "eps_u": 40.0, "receding": False}
     assert Simulation(dataclasses.replace(case, solver=dataclasses.replace(
-        case.solver, wall_method="dynamic")), n_threads=1).wall_params == {"layers": 3, "spacing": 1.0}
+        case.solver, wall_method="dynamic")), n_threads=1).wall_params == {"layers": 3, "spacing": 1.0,
+                                                                                 "depth": 0.5, "rho_min": "rho0"}
 
 
 @pytest.mark.parametrize(
@@ -253,7 +254,7 @@ def test_wall_method_tables():
         ("[solver.dynamic]\nlayers = 17", "solver.dynamic.layers", "<= 16"),
         ("[solver.nondiscrete]\npressure = \"printed\"", "solver.nondiscrete.pressure", "joukowsky-hl"),
         ("[solver.nondiscrete]\nrenormalise = 2", "solver.nondiscrete.renormalise", "true or false"),
-        ("[solver.repulsive]\nspacnig = 0.5", "solver.repulsive.spacnig", "its parameters: spacing, coef"),
+        ("[solver.repulsive]\nspacnig = 0.5", "solver.repulsive.spacnig", "its parameters: spacing, coef, depth, eps_u, receding"),
         ("[solver.repulsive]\nspacing = nan", "solver.repulsive.spacing", "finite"),
     ],
 )
