@@ -268,7 +268,8 @@ def methods_markdown(methods) -> str:
             continue
         out.append("| parameter | default | allowed | meaning |\n|---|---|---|---|")
         for p in m.params:
-            out.append(f"| `{p.name}` | `{_toml_value(p.default)}` | {_param_range(p)} | {p.doc} |")
+            cells = (f"`{p.name}`", f"`{_toml_value(p.default)}`", _param_range(p), p.doc)
+            out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")  # a | inside a cell ends it
         table = "".join(f"{p.name} = {_toml_value(p.default)}\n" for p in m.params)
         out.append(f"\n```toml\n[solver.{m.name}]\n{table}```\n")
     return "\n".join(out)
