@@ -69,14 +69,20 @@ static int fuzz_int(fuzz_input *in)
     return extreme[tag % 6];
 }
 
+/* The index of the wall method `name` in the library's list, or -1. */
+static int method_index(const char *name)
+{
+    for (int i = 0; i < sph_wall_method_count() && name; i++)
+        if (strcmp(sph_wall_method_name(i), name) == 0) return i;
+    return -1;
+}
+
 /* The value the world will use for its wall method's parameter `name`, or
  * `fallback` when the method has no such parameter (the last one given wins
  * here; the library refuses a repeated name). */
 static double wall_param(const sph_world_def *d, const char *name, double fallback)
 {
-    int m = -1;
-    for (int i = 0; i < sph_wall_method_count() && d->wall_method; i++)
-        if (strcmp(sph_wall_method_name(i), d->wall_method) == 0) m = i;
+    const int m = method_index(d->wall_method);
     if (m < 0) return fallback;
     double v = fallback;
     for (int k = 0; k < sph_wall_method_param_count(m); k++)
@@ -252,10 +258,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             continue;
         }
         if (d.n_wall_params == MAX_WALL_PARAMS) continue;
-        const char *method = d.wall_method ? d.wall_method : "";
-        int mi = -1;
-        for (int i = 0; i < sph_wall_method_count(); i++)
-            if (strcmp(sph_wall_method_name(i), method) == 0) mi = i;
+        const int mi = method_index(d.wall_method);
         const int np = mi >= 0 ? sph_wall_method_param_count(mi) : 0, k = fuzz_below(&in, np + 1);
         wall_params[d.n_wall_params].name = k < np ? sph_wall_method_param(mi, k)->name : "bogus";
         wall_params[d.n_wall_params].value = v;

@@ -1,4 +1,4 @@
-/* The time step: rates, the variable step size, the two integrators, and the
+/* The time step: rates, the variable step size, the integrators, and the
  * blow-up checks. A step is a fixed list of stages, the wall method's hooks
  * (internal.h) in their places:
  *   grid -> pressure (Eq. 7) -> wall.before_rates -> fluid rates ->
