@@ -44,11 +44,15 @@ import tomli_w
 
 from ._sph import ffi, lib
 
+def _text(s) -> str:
+    return ffi.string(s).decode()
+
+
 def _enum_names(name_of) -> tuple[str, ...]:
-    """The names the library gives an enum's values 0, 1, ... (until NULL)."""
+    """The names the library gives the values 0, 1, ... of a list (until NULL)."""
     out = []
     while (s := name_of(len(out))) != ffi.NULL:
-        out.append(ffi.string(s).decode())
+        out.append(_text(s))
     return tuple(out)
 
 
@@ -66,7 +70,7 @@ MAX_PARTICLES = 2**31 - 1 - 2**24
 
 def wall_method_names() -> list[str]:
     """The wall methods the library knows, in its order (sph_wall_method_name)."""
-    return [ffi.string(lib.sph_wall_method_name(i)).decode() for i in range(lib.sph_wall_method_count())]
+    return list(_enum_names(lib.sph_wall_method_name))
 
 
 class WallParam(NamedTuple):
@@ -122,10 +126,9 @@ def wall_method_params() -> dict[str, tuple[WallParam, ...]]:
         params = []
         for k in range(lib.sph_wall_method_param_count(i)):
             p = lib.sph_wall_method_param(i, k)
-            text = lambda s: ffi.string(s).decode()
-            choices = tuple(text(p.choices).split("|")) if text(p.choices) else ()
-            param = WallParam(method, text(p.name), _PARAM_KINDS[p.kind], None, p.min, p.max, bool(p.min_exclusive),
-                              text(p.unit), choices, text(p.doc))
+            choices = tuple(_text(p.choices).split("|")) if _text(p.choices) else ()
+            param = WallParam(method, _text(p.name), _PARAM_KINDS[p.kind], None, p.min, p.max, bool(p.min_exclusive),
+                              _text(p.unit), choices, _text(p.doc))
             params.append(param._replace(default=param.from_library(p.default_value)))
         out[method] = tuple(params)
     return out

@@ -8,7 +8,7 @@ from typing import Any, Callable, Iterator, NamedTuple, Sequence
 import numpy
 
 from ._sph import ffi, lib
-from .cases import Case, Solver, WallParam, wall_method_params
+from .cases import Case, Solver, WallParam, wall_method_names, wall_method_params
 from .errors import error_for
 
 # Field names of the Python API -> sph_field.
@@ -29,12 +29,9 @@ class WallMethod(NamedTuple):
 
 def wall_methods() -> list[WallMethod]:
     """The wall methods with their one-line docs and parameters, as the library lists them."""
-    out = []
     params = wall_method_params()
-    for i in range(lib.sph_wall_method_count()):
-        name = ffi.string(lib.sph_wall_method_name(i)).decode()
-        out.append(WallMethod(name, ffi.string(lib.sph_wall_method_doc(i)).decode(), params[name]))
-    return out
+    return [WallMethod(name, ffi.string(lib.sph_wall_method_doc(i)).decode(), params[name])
+            for i, name in enumerate(wall_method_names())]
 
 
 @dataclass(frozen=True)
