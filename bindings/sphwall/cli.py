@@ -41,7 +41,8 @@ output in DIR:
   case.toml        the case as run (every solver field explicit)
   {SERIES_NAME:<16} {', '.join(SERIES_COLUMNS)}
                    (t, dt [s]; front, height [m] from/at the upstream wall; energies [J];
-                   max_speed [m/s]); one row every --every steps and at the end
+                   max_speed [m/s]; behind_walls: fluid particles behind a wall line, deepest [m]
+                   the deepest of them); one row every --every steps and at the end
   {PVD_NAME:<16} ParaView collection of snapshots/step_*.vtp (points with
                    velocity, pressure, density, fluid=1/wall=0), every --snapshot-every steps
   {CHECKPOINT_NAME:<16} with --checkpoint-every N: the latest state, for `sphwall resume`

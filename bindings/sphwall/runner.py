@@ -33,6 +33,8 @@ SERIES_COLUMNS = {
     "potential": "J",
     "internal": "J",
     "max_speed": "m/s",
+    "behind_walls": "fluid particles behind a wall line (in front of the wall particles' first row)",
+    "deepest": "m, the deepest of them behind the line",
 }
 CHECKPOINT_NAME = "checkpoint.npz"
 PVD_NAME = "particles.pvd"
@@ -44,7 +46,7 @@ def series_row(sim) -> dict:
     front, height = sim.probes()
     return {"step": sim.step_count, "t": sim.time, "dt": sim.last_dt, "front": front, "height": height,
             "mass": d.mass, "kinetic": d.kinetic, "potential": d.potential, "internal": d.internal,
-            "max_speed": d.max_speed}
+            "max_speed": d.max_speed, "behind_walls": d.behind_walls, "deepest": d.deepest}
 
 
 def write_snapshot(sim, path: Path) -> None:

@@ -45,6 +45,8 @@ class Diagnostics:
     internal: float  # [J], compressive energy of Eq. 7
     max_speed: float  # [m/s]
     wall: float = 0.0  # [J], held by the wall method's forces (the repulsive wall's potential)
+    behind_walls: int = 0  # fluid particles behind a wall line now (lost only under solver.loss = "wall-line")
+    deepest: float = 0.0  # [m], the deepest of them behind it
 
     @property
     def total(self) -> float:
@@ -266,7 +268,7 @@ class Simulation:
         out = ffi.new("sph_diagnostics *")
         self._check(lib.sph_world_diagnostics(self._world, out), "sph_world_diagnostics")
         return Diagnostics(out.mass, tuple(out.momentum), out.kinetic, out.potential, out.internal, out.max_speed,
-                           out.wall)
+                           out.wall, out.behind_walls, out.deepest)
 
     def profile(self) -> Profile:
         """The library's timing of its own stages since creation or reset_profile()."""

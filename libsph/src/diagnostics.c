@@ -34,6 +34,12 @@ sph_status sph_world_diagnostics(const sph_world *w, sph_diagnostics *out)
             out->internal += m * c2 * (log(r) + 1.0 / r - 1.0);
         }
         if (v2 > v2max) v2max = v2;
+        int k;
+        double l;
+        if (w->n_walls > 0 && sph_outside_walls(w, i, &k, &l)) { /* behind the line, maybe not yet lost */
+            out->behind_walls++;
+            if (-l > out->deepest) out->deepest = -l;
+        }
     }
     out->max_speed = sqrt(v2max);
     out->wall = w->wall->energy ? w->wall->energy(w) : 0.0;

@@ -75,6 +75,9 @@ struct sph_world {
     sph_eos eos;
     double tait_gamma, tait_b; /* Tait: gamma and B = c^2 rho0 / gamma */
     double xsph;               /* XSPH epsilon, 0 = off */
+    sph_loss loss;             /* when a particle is lost through a wall (step.c check_state) */
+    double wall_row_depth;     /* depth of the wall particles' first row behind the wall line, set by
+                                  sph_wall_particles_place; 0 for a wall without particles */
     sph_viscosity viscosity;
     double artificial_alpha, laminar_nu, sps_cs, sps_ci;
     int shepard_every;
@@ -178,6 +181,14 @@ sph_status sph_reject(sph_world *w, const char *fmt, ...)
 sph_status sph_world_add_particles(sph_world *w, int count);
 /* Is particle i behind the walls? Sets the wall and the (negative) distance. */
 int sph_outside_walls(const sph_world *w, int i, int *wall, double *dist);
+/* How far behind the walls' lines a fluid particle may be before it is lost:
+ * the first row of wall particles under SPH_LOSS_WALL_PARTICLES, else 0. */
+static inline double sph_loss_depth(const sph_world *w)
+{
+    return w->loss == SPH_LOSS_WALL_PARTICLES ? w->wall_row_depth : 0.0;
+}
+/* Is fluid particle i lost through the walls: behind them by more than sph_loss_depth? */
+int sph_lost_through_walls(const sph_world *w, int i, int *wall, double *dist);
 int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, double *dist);
 
 /* wall_particles.c: the wall particles of the particle methods. */

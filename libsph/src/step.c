@@ -168,9 +168,23 @@ static sph_status choose_dt(sph_world *w, double *dt_out)
     return SPH_OK;
 }
 
+/* sph_loss's names and docs, in its order */
+static const char *const loss_names[] = {"wall-particles", "wall-line"};
+static const char *const loss_docs[] = {
+    "lost once behind the wall method's first row of wall particles (the wall line for a wall without particles): "
+    "the wall is then crossed; SPHysics and DualSPHysics count a particle lost only when it leaves the domain",
+    "lost once behind the wall line at all"};
+
+const char *sph_loss_name(int loss)
+{
+    return loss >= 0 && loss < (int)(sizeof loss_names / sizeof loss_names[0]) ? loss_names[loss] : NULL;
+}
+
+const char *sph_loss_doc(int loss) { return sph_loss_name(loss) ? loss_docs[loss] : NULL; }
+
 /* After an update: the first fluid particle (lowest index, so the message
  * does not depend on the threads) that is not finite, left the domain, or
- * crossed a wall stops the run. */
+ * crossed a wall (w->loss) stops the run. */
 static sph_status check_state(sph_world *w, double t_new)
 {
     const int nf = w->n_fluid;
@@ -188,11 +202,12 @@ static sph_status check_state(sph_world *w, double t_new)
         for (int i = 0; i < nf; i++)
             bad = !(isfinite(xd[i]) & isfinite(vd[i]) & (xd[i] >= lo) & (xd[i] <= hi)) && i < bad ? i : bad;
     }
+    const double allowed = sph_loss_depth(w); /* behind a line by less is not lost */
     for (int k = 0; k < w->n_walls; k++) {
         const double ax = w->walls[k].a[0], ay = w->walls[k].a[1];
         const double nx = w->walls[k].normal[0], ny = w->walls[k].normal[1];
 #pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
-        for (int i = 0; i < nf; i++) bad = !((x[i] - ax) * nx + (y[i] - ay) * ny > 0.0) && i < bad ? i : bad;
+        for (int i = 0; i < nf; i++) bad = !((x[i] - ax) * nx + (y[i] - ay) * ny > -allowed) && i < bad ? i : bad;
     }
     if (bad == nf) return SPH_OK;
     /* from the first suspect on, the exact test: behind a wall's line is not
@@ -208,7 +223,7 @@ static sph_status check_state(sph_world *w, double t_new)
             ok = ok && isfinite(xd) && isfinite(w->vel[d][i]) && xd >= w->domain_lo[d] && xd <= w->domain_hi[d];
         }
         double l;
-        if (ok && sph_outside_walls(w, i, &k, &l)) ok = 0;
+        if (ok && sph_lost_through_walls(w, i, &k, &l)) ok = 0;
         if (!ok && i < bad) bad = i;
     }
     if (bad == nf) return SPH_OK;
@@ -223,10 +238,12 @@ static sph_status check_state(sph_world *w, double t_new)
         what = "is not finite (NaN or infinity)";
     else if (!(w->rho[i] > 0.0))
         what = "has a density <= 0";
-    else if (sph_outside_walls(w, i, &k, &l))
+    else if (sph_lost_through_walls(w, i, &k, &l))
         return sph_fail(w, SPH_ERR_BLOWUP,
-                        "particle %d crossed wall %d at step %ld (t = %.6g s): at (%.6g, %.6g), %.3g m behind it", i, k,
-                        w->step + 1, t_new, xi, yi, -l);
+                        "particle %d crossed wall %d at step %ld (t = %.6g s): at (%.6g, %.6g), %.3g m behind its line%s",
+                        i, k, w->step + 1, t_new, xi, yi, -l,
+                        w->loss == SPH_LOSS_WALL_PARTICLES && w->wall_row_depth > 0.0 ? ", past the wall particles' first row"
+                                                                                       : "");
     else
         what = "left the domain";
     return sph_fail(w, SPH_ERR_BLOWUP,

@@ -118,6 +118,7 @@ sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double
                 wp->normal[1][q] = s->normal[1];
                 wp->wall[q] = c.wall[q];
             }
+            w->wall_row_depth = depth; /* a fluid particle behind this row has gone through the wall (sph_loss) */
         }
     }
     free(c.x);

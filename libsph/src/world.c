@@ -56,6 +56,7 @@ sph_world_def sph_default_world_def(void)
     d.eos = SPH_EOS_LINEAR;
     d.tait_gamma = 7.0;
     d.xsph = 0.0;
+    d.loss = SPH_LOSS_WALL_PARTICLES;
     d.integrator = SPH_INTEGRATOR_VERLET;
     d.verlet_euler_every = 40;
     d.verlet_dufort_frankel = 1;
@@ -207,6 +208,8 @@ static sph_status validate_def(sph_world *w, const sph_world_def *def)
         return sph_fail(w, SPH_ERR_INVALID, "def.eos %d is not a known equation of state", (int)def->eos);
     if (!(def->tait_gamma >= 1.0 && def->tait_gamma <= 20.0))
         return sph_fail(w, SPH_ERR_INVALID, "def.tait_gamma must be in [1, 20], got %g", def->tait_gamma);
+    if (!sph_loss_name((int)def->loss))
+        return sph_fail(w, SPH_ERR_INVALID, "def.loss %d is not a known loss rule", (int)def->loss);
     if (!(def->xsph >= 0.0 && def->xsph <= 1.0))
         return sph_fail(w, SPH_ERR_INVALID, "def.xsph must be in [0, 1], got %g", def->xsph);
     if (def->diffusion_hydrostatic != 0 && def->diffusion_hydrostatic != 1)
@@ -292,7 +295,8 @@ static void wall_coords(const sph_wall_segment *s, double x, double y, double *l
 /* Is particle i outside the walls? The nearest segment(s) decide: the
  * particle is outside when it lies behind (l <= 0) every segment at the
  * smallest distance. This is exact for closed tanks and for obstacles, and
- * at corners, where the nearest point is a shared end point. */
+ * at corners, where the nearest point is a shared end point. *dist is then
+ * minus that distance: how deep the point is inside the solid. */
 int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, double *dist)
 {
     /* in front of every wall's line: in front of the nearest one too */
@@ -322,7 +326,7 @@ int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, do
     }
     if (k_best >= 0 && behind_all) {
         *wall = k_best;
-        *dist = l_best;
+        *dist = l_best < 0.0 ? -best : l_best; /* l = 0: on the line */
         return 1;
     }
     return 0;
@@ -331,6 +335,11 @@ int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, do
 int sph_outside_walls(const sph_world *w, int i, int *wall, double *dist)
 {
     return sph_point_behind_walls(w, w->pos[0][i], w->pos[1][i], wall, dist);
+}
+
+int sph_lost_through_walls(const sph_world *w, int i, int *wall, double *dist)
+{
+    return sph_outside_walls(w, i, wall, dist) && -*dist >= sph_loss_depth(w);
 }
 
 static sph_status setup(sph_world *w, const sph_world_def *def)
@@ -360,6 +369,7 @@ static sph_status setup(sph_world *w, const sph_world_def *def)
     w->eos = def->eos;
     w->tait_gamma = def->tait_gamma;
     w->xsph = def->xsph;
+    w->loss = def->loss;
     w->integrator = def->integrator;
     w->verlet_euler_every = def->verlet_euler_every;
     w->verlet_dufort_frankel = def->verlet_dufort_frankel;
@@ -539,6 +549,7 @@ double sph_world_time(const sph_world *w) { return w->time; }
 long sph_world_step_count(const sph_world *w) { return w->step; }
 double sph_world_last_dt(const sph_world *w) { return w->last_dt; }
 double sph_world_h(const sph_world *w) { return w->h; }
+double sph_world_loss_depth(const sph_world *w) { return sph_loss_depth(w); }
 double sph_world_sound_speed(const sph_world *w) { return w->c; }
 int sph_world_thread_count(const sph_world *w) { return w->n_threads; }
 const char *sph_world_wall_method(const sph_world *w) { return w->wall ? w->wall->name : ""; }
@@ -727,7 +738,8 @@ static sph_status check_state_values(sph_world *w, const state_header *hd, const
         const double rho = body_value(body, n, a_rho, i);
         int k;
         double l;
-        if (!(rho > 0.0) || !inside || (w->n_walls > 0 && sph_point_behind_walls(w, x[0], x[1], &k, &l)))
+        if (!(rho > 0.0) || !inside ||
+            (w->n_walls > 0 && sph_point_behind_walls(w, x[0], x[1], &k, &l) && -l >= sph_loss_depth(w)))
             return sph_reject(w, "checkpoint is damaged: fluid particle %d at (%g, %g) with rho = %g is outside "
                                  "the domain or the walls, or its density is not positive", i, x[0], x[1], rho);
     }

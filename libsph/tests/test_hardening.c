@@ -175,15 +175,69 @@ void test_hardening_particle_into_wall(void)
             /* the message's particle is behind the floor in the kept state, caught
              * at the step it crossed: a step moves it less than 0.2 h (CFL) */
             int i = -1;
-            const double *y, h = sph_world_h(w);
+            const double *y, h = sph_world_h(w), lost = sph_world_loss_depth(w);
             if (sscanf(msg, "particle %d", &i) == 1 && sph_world_field(w, SPH_FIELD_Y, &y) == SPH_OK)
-                CHECK(i >= 0 && i < t.def.n_particles && y[i] < 0.0 && y[i] > -0.5 * h, "%s: particle %d at y = %g",
-                      name, i, i >= 0 && i < t.def.n_particles ? y[i] : NAN);
+                CHECK(i >= 0 && i < t.def.n_particles && y[i] <= -lost && y[i] > -lost - 0.5 * h,
+                      "%s: particle %d at y = %g", name, i, i >= 0 && i < t.def.n_particles ? y[i] : NAN);
             CHECK(sph_world_step(w) == SPH_ERR_STATE, "%s: a blown-up world refuses to step", name);
             sph_world_destroy(w);
         }
         free(vel);
         test_tank_free(&t);
+    }
+}
+
+/* def.loss: a particle behind the floor's line but in front of the wall
+ * particles' first row is in play under SPH_LOSS_WALL_PARTICLES (and counted
+ * by the diagnostics), lost under SPH_LOSS_WALL_LINE; for a wall without
+ * particles both rules are the line. Every wall method. */
+void test_loss_rule(void)
+{
+    for (int m = 0; m < sph_wall_method_count(); m++) {
+        const char *name = sph_wall_method_name(m);
+        for (int rule = 0; rule < 2; rule++) {
+            test_tank t;
+            test_tank_init(&t, 12, 8, 0.01);
+            t.def.wall_method = name;
+            t.def.n_threads = 1;
+            t.def.loss = rule ? SPH_LOSS_WALL_LINE : SPH_LOSS_WALL_PARTICLES;
+            sph_world *w = test_create(&t.def);
+            if (!w) {
+                test_tank_free(&t);
+                continue;
+            }
+            const double lost = sph_world_loss_depth(w);
+            const double *y;
+            REQUIRE(sph_world_field(w, SPH_FIELD_Y, &y) == SPH_OK, "y");
+            const int nf = sph_world_fluid_count(w);
+            double *yy = malloc((size_t)nf * sizeof(double));
+            memcpy(yy, y, (size_t)nf * sizeof(double));
+            /* particle 5 (bottom row) a third of the way from the line to the first row, or d0/100 behind
+             * the line where there is no row */
+            const double below = lost > 0.0 ? lost / 3.0 : 1e-4;
+            yy[5] = -below;
+            REQUIRE(sph_world_set_field(w, SPH_FIELD_Y, yy, nf) == SPH_OK, "%s",
+                    sph_world_message(w));
+            free(yy);
+            sph_diagnostics d;
+            REQUIRE(sph_world_diagnostics(w, &d) == SPH_OK, "diagnostics");
+            CHECK(d.behind_walls == 1 && fabs(d.deepest - below) < 1e-12, "%s: %d behind, deepest %g (want 1, %g)",
+                  name, d.behind_walls, d.deepest, below);
+            const sph_status st = sph_world_step(w);
+            const char *msg = sph_world_message(w);
+            const int kept = rule == 0 && lost > 0.0; /* the particle walls under wall-particles */
+            if (rule == 0) MEASURED("%s: first row %.3g d0 behind the line; one step: %s", name, lost / 0.01,
+                                    st == SPH_OK ? "in play" : msg);
+            CHECK(rule == 1 ? lost == 0.0 : (strcmp(name, "nondiscrete") == 0 ? lost == 0.0 : lost > 0.0),
+                  "%s: loss depth %g under rule %d", name, lost, rule);
+            if (kept)
+                CHECK(st == SPH_OK, "%s: a particle in front of the wall particles was lost: %s", name, msg);
+            else
+                CHECK(st == SPH_ERR_BLOWUP && strstr(msg, "particle 5 crossed wall 0"), "%s, rule %d: status %d: %s",
+                      name, rule, (int)st, msg);
+            sph_world_destroy(w);
+            test_tank_free(&t);
+        }
     }
 }
 

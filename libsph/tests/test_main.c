@@ -30,6 +30,7 @@ const char *test_current = "";
     X(hardening_derived_values, 0)      \
     X(hardening_particle_count_overflow, 0) \
     X(hardening_particle_into_wall, 1)  \
+    X(loss_rule, 1)                     \
     X(hardening_checkpoint_damaged, 0)  \
     X(hardening_grid_cells_capped, 0)   \
     X(diagnostics_known, 0)             \

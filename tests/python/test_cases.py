@@ -318,3 +318,23 @@ def test_enum_names_come_from_the_library_in_its_order():
     assert len(VISCOSITIES) == lib.SPH_VISCOSITY_LAMINAR_SPS + 1 and len(INTEGRATORS) == lib.SPH_INTEGRATOR_SYMPLECTIC + 1
     assert all(sphwall.ffi.string(lib.sph_viscosity_doc(k)) for k in range(len(VISCOSITIES)))
     assert lib.sph_viscosity_name(-1) == sphwall.ffi.NULL and lib.sph_integrator_doc(len(INTEGRATORS)) == sphwall.ffi.NULL
+
+
+def test_loss_rule_reaches_the_library():
+    """solver.loss: a particle a little behind the floor's line, in front of the
+    dynamic wall's first row, is in play by default and lost under wall-line;
+    the diagnostics count it either way."""
+    for loss, lost in ((None, False), ("wall-line", True)):
+        sim = Simulation(small_column("dynamic", loss=loss) if loss else small_column("dynamic"))
+        y = sim.field("y")[: sim.fluid_count].copy()
+        y[0] = -0.1 * sim.case.d0
+        sim.set_field("y", y)
+        d = sim.diagnostics()
+        assert d.behind_walls == 1 and d.deepest == pytest.approx(0.1 * sim.case.d0, rel=1e-9)
+        if lost:
+            with pytest.raises(sphwall.errors.Blowup, match="particle 0 crossed wall 0"):
+                sim.step()
+        else:
+            sim.step()
+    with pytest.raises(ValueError, match="solver.loss"):
+        small_column(loss="anywhere").validate()

@@ -53,6 +53,13 @@ typedef enum sph_eos {
     SPH_EOS_TAIT = 1    /* P = B ((rho/rho0)^gamma - 1), B = c^2 rho0 / gamma (Monaghan 1994; SPHysics, DualSPHysics) */
 } sph_eos;
 
+/* When a fluid particle counts as lost through a wall (the blow-up check of every step). */
+typedef enum sph_loss {
+    SPH_LOSS_WALL_PARTICLES = 0, /* behind the first row of the wall method's own particles (default; the wall line
+                                    for a wall without particles): a particle wall is crossed once that row is */
+    SPH_LOSS_WALL_LINE = 1       /* behind the wall line at all */
+} sph_loss;
+
 /* A wall method's parameters are its own: it lists them (sph_wall_method_param)
  * with their defaults, ranges and units, and a def sets them by name
  * (sph_world_def.wall_params). A choice or flag is set as its index (0, 1, ...). */
@@ -124,6 +131,7 @@ typedef struct sph_world_def {
     double tait_gamma;     /* gamma of the Tait equation; default 7 (water; SPHysics, DualSPHysics) */
     double xsph;           /* XSPH epsilon (Monaghan 1989): particles move with v + xsph sum m_j/rho_ij (v_j - v_i) W_ij;
                               default 0 = off; SPHysics 2D always runs 0.5 */
+    sph_loss loss;         /* when a particle is lost through a wall; default SPH_LOSS_WALL_PARTICLES */
 
     sph_integrator integrator;  /* default SPH_INTEGRATOR_VERLET */
     int verlet_euler_every;     /* Verlet: an Euler step every N steps (SPHysics); default 40 */
@@ -162,6 +170,8 @@ typedef struct sph_diagnostics {
     double max_speed;      /* largest fluid speed [m/s] */
     double wall;           /* energy held by the wall method's forces [J]: the repulsive wall's potential; 0 for
                               the others (their walls act through pressures, which `internal` holds) */
+    int behind_walls;      /* fluid particles behind a wall line now (not lost unless def.loss says so) */
+    double deepest;        /* the deepest of them behind it [m]; 0 if none */
 } sph_diagnostics;
 
 /* The stages of a step, timed by the world itself. */
@@ -195,6 +205,8 @@ const char *sph_viscosity_name(int viscosity);
 const char *sph_viscosity_doc(int viscosity);
 const char *sph_eos_name(int eos);
 const char *sph_eos_doc(int eos);
+const char *sph_loss_name(int loss);
+const char *sph_loss_doc(int loss);
 
 /* A def filled with the documented defaults. Set d0, the particles and the walls. */
 sph_world_def sph_default_world_def(void);
@@ -228,6 +240,9 @@ double sph_world_h(const sph_world *world);            /* smoothing length [m] *
 double sph_world_sound_speed(const sph_world *world);  /* c [m/s], as used */
 int sph_world_thread_count(const sph_world *world);
 const char *sph_world_wall_method(const sph_world *world);
+/* How far behind a wall line a fluid particle may go before it is lost [m]:
+ * the depth of the wall particles' first row under SPH_LOSS_WALL_PARTICLES, else 0. */
+double sph_world_loss_depth(const sph_world *world);
 
 /* A particle field: *data points at particle_count doubles owned by the
  * world, valid until the particle count changes or the world is destroyed. */
