@@ -75,8 +75,17 @@ VARIANTS = {
                                    {"nondiscrete": {"renormalise": False}, "diffusion_hydrostatic": False}),
     "repulsive": Variant("repulsive", "repulsive particles", SPHYSICS, "H_off3"),
     "dynamic": Variant("dynamic", "dynamic particles", SPHYSICS, "H_off3"),
+    # The walls users compare against today, with the same fluid (Table 2's), so
+    # that only the wall differs: Adami et al. (2012) and mDBC (English et al. 2022).
+    "adami": Variant("adami", "Adami et al.", SPHYSICS, "H_off3"),
+    "mdbc": Variant("mdbc", "mDBC", SPHYSICS, "H_off3"),
 }
-INTEGRATORS = {"verlet": "Verlet", "predictor-corrector": "PC"}
+INTEGRATORS = {"verlet": "Verlet", "predictor-corrector": "PC", "symplectic": "symplectic"}
+# The integrators each particle wall runs with: Table 2's two for the paper's walls;
+# for the newer walls Verlet and the integrator of their reference code
+# (PySPH's predictor-corrector for Adami's, DualSPHysics' symplectic for mDBC).
+WALL_INTEGRATORS = {"repulsive": ("verlet", "predictor-corrector"), "dynamic": ("verlet", "predictor-corrector"),
+                    "adami": ("verlet", "predictor-corrector"), "mdbc": ("verlet", "symplectic")}
 
 
 @dataclass(frozen=True)
@@ -140,19 +149,19 @@ class Experiment:
         c = 10.0 * math.sqrt(2.0 * G * self.n2 * W0)
         steps = self.t_end / self.time_scale() / (0.2 * 1.2 * d0 / (1.3 * c))
         walls = 1.0 if VARIANTS[self.variant].wall == "nondiscrete" else 1.5
-        return np_ * steps * walls * (2.0 if self.integrator == "predictor-corrector" else 1.0)
+        return np_ * steps * walls * (1.0 if self.integrator == "verlet" else 2.0)
 
 
 def experiments() -> list[Experiment]:
     """Every run of the reproduction: for each n2, the non-discrete wall with
     Verlet as the paper ran it (project defaults, and as printed), and both
-    particle walls with Verlet and with predictor-corrector (Table 2)."""
+    particle walls with the integrators of WALL_INTEGRATORS."""
     out = []
     for n2 in N2:
         out.append(Experiment(n2, "nondiscrete", "verlet"))
         out.append(Experiment(n2, "nondiscrete-printed", "verlet"))
-        for wall in ("repulsive", "dynamic"):
-            for integ in INTEGRATORS:
+        for wall, integrators in WALL_INTEGRATORS.items():
+            for integ in integrators:
                 out.append(Experiment(n2, wall, integ))
     return out
 
