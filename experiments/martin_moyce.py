@@ -170,7 +170,7 @@ def experiments() -> list[Experiment]:
 # one run
 
 SERIES = ["step", "t", "T", "dt", "Z", "H_wall", "H_off3", "front", "mass", "kinetic", "potential", "internal",
-          "total", "max_speed"]
+          "total", "max_speed", "behind_walls", "deepest"]
 
 
 def probe(sim: sphwall.Simulation, exp: Experiment) -> dict:
@@ -179,7 +179,9 @@ def probe(sim: sphwall.Simulation, exp: Experiment) -> dict:
     H0 = exp.n2 * W0
     row = {"step": sim.step_count, "t": sim.time, "T": sim.time * exp.time_scale(), "dt": sim.last_dt,
            "front": sim.front(), "mass": d.mass, "kinetic": d.kinetic, "potential": d.potential,
-           "internal": d.internal, "total": d.total, "max_speed": d.max_speed}
+           "internal": d.internal, "total": d.total, "max_speed": d.max_speed,
+           # in play but behind a wall line (a particle past the wall particles' first row stops the run)
+           "behind_walls": d.behind_walls, "deepest": d.deepest}
     row["Z"] = row["front"] / W0  # the front from the upstream wall x = 0
     for col, (lo, hi) in HEIGHT_BANDS.items():
         row[col] = sim.column_height(0.5 * (lo + hi) * d0, 0.5 * (hi - lo) * d0) / H0

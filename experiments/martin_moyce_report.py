@@ -33,8 +33,10 @@ from .reference import SOURCES, points, sources  # noqa: E402
 OUT = ROOT / "reports" / "martin_moyce"
 
 COLOURS = {"nondiscrete": "tab:blue", "nondiscrete-printed": "tab:purple", "repulsive": "tab:red",
-           "dynamic": "tab:green"}
-STYLES = {"verlet": "-", "predictor-corrector": "--"}
+           "dynamic": "tab:green", "adami": "tab:orange", "mdbc": "tab:brown"}
+STYLES = {"verlet": "-", "predictor-corrector": "--", "symplectic": ":"}
+# the particle walls: every variant whose wall is not the non-discrete one
+PARTICLE_WALLS = [k for k, v in mm.VARIANTS.items() if v.wall != "nondiscrete"]
 MARKERS = ["o", "s", "^", "D"]
 
 
@@ -109,6 +111,10 @@ def run_table(runs: list[Run]) -> pandas.DataFrame:
             row["resumes"] = len(res["segments"]) - 1
             row["Z_end"] = float(r.series["Z"].iloc[-1])
             row["particle_steps_per_s"] = res["steps"] * res["fluid_particles"] / res["cpu_s"]
+            # particles in play behind a wall line (series rows only; runs before the column: unknown)
+            if "deepest" in r.series:
+                row["behind_max"] = int(r.series["behind_walls"].max())
+                row["deepest_d0"] = float(r.series["deepest"].max()) / res["d0"]
         else:
             row["status"] = "not run"
         rows.append(row)
@@ -309,12 +315,12 @@ def findings(errors: pandas.DataFrame, runs: list[Run], n2: int) -> list[str]:
                       + ", ".join(f"{x.label} {x.rms:.3f} over {x.n}/{x.n_measured}" for x in part.itertuples())
                       + "."))
         nd = full[full.variant == "nondiscrete"]
-        particles = full[full.variant.isin(["repulsive", "dynamic"])]
+        particles = full[full.variant.isin(PARTICLE_WALLS)]
         if not nd.empty and not particles.empty:
             best_nd, best_p = nd.iloc[0], particles.iloc[0]
             worse = particles[particles.rms > best_nd.rms]
             if len(worse) == len(particles):
-                verdict = f"beats both particle walls (all {len(particles)} of their runs)"
+                verdict = f"beats every particle wall (all {len(particles)} of their runs)"
             else:
                 verdict = (f"does **not** beat the particle walls (closer: {len(particles) - len(worse)} of their "
                            f"{len(particles)} runs)")
@@ -426,11 +432,13 @@ def readme(runs, errors, rt, params, tables) -> str:
     done = [r for r in runs if r.done]
     L = []
     w = L.append
-    w("# Martin & Moyce (1952) collapse: the paper's Figs. 2–4 with three wall methods\n")
+    n_walls = len({v.wall for v in mm.VARIANTS.values()})
+    w(f"# Martin & Moyce (1952) collapse: the paper's Figs. 2–4 with {n_walls} wall methods\n")
     w("Written by `make report` (`python -m experiments martin_moyce`) from the runs in `experiments/runs/`; "
       "every number below comes from those runs. Petkovšek et al. (2010) compare their non-discrete wall "
       "with SPHysics' repulsive and dynamic particle walls against Martin & Moyce's measurements of a "
-      "collapsing column (Figs. 2–4); this reproduces that comparison with `libsph`.\n")
+      "collapsing column (Figs. 2–4); this reproduces that comparison with `libsph`, and adds the walls "
+      "users compare against today: the generalized wall of Adami et al. (2012) and mDBC (English et al. 2022).\n")
     if len(done) < len(runs):
         w(f"**Incomplete: {len(runs) - len(done)} of {len(runs)} runs have not finished.** "
           "Run `make report` again to go on.\n")
@@ -460,7 +468,9 @@ def readme(runs, errors, rt, params, tables) -> str:
       "density flux) and as printed in the paper (`nondiscrete.renormalise = false, diffusion_hydrostatic = 0`); the "
       "repulsive and the dynamic particle walls with the SPHysics-like settings of Table 2 (laminar + SPS "
       "viscosity, Shepard filter every 30 steps, no Eq. 16 flux: SPHysics has none, its filter treats the "
-      "density), each with Verlet and with predictor–corrector.")
+      "density), each with Verlet and with predictor–corrector; the Adami and the mDBC walls with the same "
+      "fluid, so that only the wall differs, each with Verlet and with the integrator of its reference code "
+      "(predictor–corrector for Adami's, as PySPH; symplectic for mDBC, as DualSPHysics).")
     w(f"- Each run stops at T = {mm.T_END:g} (past the last measured point) or when its front reaches "
       f"Z = {mm.Z_STOP:g}, one W0 from the downstream wall, whichever comes first; "
       "a blow-up ends a run and is kept as its result, with the library's message.")
@@ -535,19 +545,30 @@ def readme(runs, errors, rt, params, tables) -> str:
       f"runs' running intervals, over all resumes), {total / 60:.1f} min summed over the runs, "
       f"{cpu / 60:.1f} min of CPU time summed over the runs. The machine was shared with other work while they "
       "ran, so the wall times include waiting; the CPU times are each run's own.\n")
+    for col in ("behind_max", "deepest_d0"):
+        if col not in rt:
+            rt[col] = float("nan")
     show = rt[["label", "n2", "status", "T", "Z_end", "steps", "fluid_particles", "wall_particles", "wall_s",
-               "cpu_s", "particle_steps_per_s", "resumes", "stop"]].copy() if done else rt
+               "cpu_s", "particle_steps_per_s", "behind_max", "deepest_d0", "resumes", "stop"]].copy() if done else rt
     if done:
         show["T"] = show["T"].map(lambda v: fmt(v, 3))
         show["Z_end"] = show["Z_end"].map(lambda v: fmt(v, 2))
         show["wall_s"] = show["wall_s"].map(lambda v: fmt(v, 0))
         show["cpu_s"] = show["cpu_s"].map(lambda v: fmt(v, 0))
+        show["behind_max"] = show["behind_max"].map(lambda v: "–" if math.isnan(v) else f"{v:.0f}")
+        show["deepest_d0"] = show["deepest_d0"].map(lambda v: "–" if math.isnan(v) else f"{v:.3f}")
         show["particle_steps_per_s"] = show["particle_steps_per_s"].map(
             lambda v: "–" if isinstance(v, float) and math.isnan(v) else f"{v / 1e6:.2f} M")
         show = show.rename(columns={"wall_s": "wall time [s]", "cpu_s": "CPU time [s]",
                                     "particle_steps_per_s": "fluid particle-steps per CPU s",
-                                    "Z_end": "Z at end", "T": "T at end"})
+                                    "Z_end": "Z at end", "T": "T at end",
+                                    "behind_max": "most particles behind a wall line",
+                                    "deepest_d0": "deepest behind a line [d0]"})
     w(markdown(show.fillna("–")))
+    w("\nA particle is lost (and the run stops) once it is behind the wall particles' first row, d0/2 behind "
+      "the wall line for every particle wall here (the line itself for the non-discrete wall; `solver.loss`). "
+      "The two columns before the last say how many particles were in play behind a line at a series row, "
+      "and how deep the deepest was (– for runs made before the series had them).")
     msgs = [r for r in done if r.result["message"]]
     if msgs:
         w("\nThe library's messages:\n")
