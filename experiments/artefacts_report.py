@@ -365,8 +365,9 @@ def readme(metrics, per_job) -> str:
     w("## Runs\n")
     w(f"The cases of the reproduction (`experiments/martin_moyce.py`, see `reports/martin_moyce/`): column "
       f"W0 = {mm.W0:g} m, d0 = W0/50 = {d0:g} m, tank floor {mm.TANK_LENGTH / mm.W0:g} W0, the wall variants "
-      "with Verlet: the non-discrete wall as the project runs it and as printed (Table 1), the repulsive and "
-      "dynamic particle walls with the SPHysics-like settings of Table 2. Each is run to the paper's times and "
+      "with Verlet: the non-discrete wall as the project runs it and as printed (Table 1), the repulsive, "
+      "dynamic, Adami and mDBC particle walls with the SPHysics-like settings of Table 2. Each is run to the "
+      "paper's times and "
       f"n² = 1 on to t = {SNAP_TIMES[1][-1]:g} s, to see whether stuck particles stay; a snapshot is the first "
       "step at or past the time.\n")
     w("| run | status | steps | t reached [s] | snapshots [s] | wall time [s] | CPU [s] | message |")
