@@ -219,6 +219,14 @@ void test_loss_rule(void)
             REQUIRE(sph_world_set_field(w, SPH_FIELD_Y, yy, nf) == SPH_OK, "%s",
                     sph_world_message(w));
             free(yy);
+            /* a checkpoint of that state loads under the rule that keeps the particle in play */
+            const size_t size = sph_world_state_size(w);
+            unsigned char *buf = malloc(size);
+            REQUIRE(buf && sph_world_save_state(w, buf, size) == SPH_OK, "save");
+            const sph_status loaded = sph_world_load_state(w, buf, size);
+            free(buf);
+            CHECK((loaded == SPH_OK) == (rule == 0 && lost > 0.0), "%s, rule %d: checkpoint load: status %d: %s", name,
+                  rule, (int)loaded, sph_world_message(w));
             sph_diagnostics d;
             REQUIRE(sph_world_diagnostics(w, &d) == SPH_OK, "diagnostics");
             CHECK(d.behind_walls == 1 && fabs(d.deepest - below) < 1e-12, "%s: %d behind, deepest %g (want 1, %g)",
