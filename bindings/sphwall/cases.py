@@ -61,6 +61,7 @@ INTEGRATORS = _enum_names(lib.sph_integrator_name)
 VISCOSITIES = _enum_names(lib.sph_viscosity_name)
 EQUATIONS_OF_STATE = _enum_names(lib.sph_eos_name)
 LOSS_RULES = _enum_names(lib.sph_loss_name)
+DT_RULES = _enum_names(lib.sph_dt_rule_name)
 
 # Martin & Moyce (1952) column width a = 2.25 in, and the paper's 50 particles across it.
 MM_WIDTH = 0.05715
@@ -300,6 +301,9 @@ class Solver:
     visc_cfl: float | None = _param(_positive, "dt <= visc_cfl h^2 / nu_max")
     dt_fixed: float | None = _param(_nonnegative, "> 0: fixed step [s]")
     dt_min: float | None = _param(_nonnegative, "a step below this is a blow-up [s]")
+    dt_rule: str | None = _param(lambda n, v: _choice(n, v, DT_RULES),
+                                 "time-step rule: libsph (cfl, force_cfl, visc_cfl) or sphysics (SPHysics 2D's, "
+                                 "cfl only)", _enum(DT_RULES))
     domain_lo: tuple[float, ...] | None = _param(_vec3_check, "blow-up box, low corner [m]", _VEC3)
     domain_hi: tuple[float, ...] | None = _param(_vec3_check, "blow-up box, high corner [m]", _VEC3)
     n_threads: int | None = _param(lambda n, v: _integer(n, v, 0), "OpenMP threads; 0 = default")

@@ -134,11 +134,13 @@ class Differences:
         ("XSPH", "always, eps = 0.5 (SPHYSICSgen_2D.f sets eps; ac_2D.f, correct_2D.f)",
          "none (xsph = eps gives it; the dynamic wall's particles are in the sum, as celij_BC_Dalrymple_2D.f)"),
         ("time step", "0.2 min(sqrt(h/|a+g|) of the particle of largest |a|, h/(c_max + h max v.r/(r^2+eta^2))) "
-                      "(variable_time_step_2D.f)", "min(0.2 h/(c + |v|max), 0.25 sqrt(h/|a|max), ...)"),
+                      "(variable_time_step_2D.f)", "min(0.2 h/(c + |v|max), 0.25 sqrt(h/|a|max), ...) "
+                      "(dt_rule = \"sphysics\" gives SPHysics')"),
         ("repulsive receding", "A = (0.01 c_i^2/beta^2 - c_i u_n/beta)/h for a receding particle (monaghanBC_2D.f)",
          "the same A approaching or receding (receding = true gives SPHysics')"),
-        ("repulsive eps(z) / A from Tait c / wall friction", "SPHysics' (monaghanBC_2D.f), visc_wall = 0",
-         "libsph's (docs/fidelity-notes.md, 1 and 2b)"),
+        ("repulsive eps(z)", "from the wall particle's height and h_SWL (monaghanBC_2D.f); A from each particle's "
+         "Tait c, as libsph; visc_wall = 0, as libsph",
+         "from the fluid particle's depth (eps_z = \"wall\" gives SPHysics')"),
         ("dynamic wall density floor", "none with Verlet (step_verlet_2D.f)",
          "rho_min = rho0 (libsph default; rho_min = \"none\" takes it off)"),
         ("particle mass", "rho_i dx dz with the hydrostatic rho_i (SPHYSICSgen_2D.f `pressure`): the fluid is 0.49 % "

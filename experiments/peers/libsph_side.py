@@ -50,6 +50,12 @@ VARIANTS = {v.name: v for v in (
     Variant("as-sphysics", "as SPHysics: eos = tait, xsph = 0.5, repulsive receding = true",
             solver=_AS_SPHYSICS, wall_params={"repulsive": {"receding": True}},
             removes=("equation of state", "XSPH", "initial density", "repulsive receding")),
+    # and with SPHysics' own time-step rule (variable_time_step_2D.f, libsph dt_rule = "sphysics")
+    Variant("as-sphysics-dt", "as SPHysics, with its time-step rule (dt_rule = sphysics) and repulsive eps_z = wall",
+            solver={**_AS_SPHYSICS, "dt_rule": "sphysics"},
+            wall_params={"repulsive": {"receding": True, "eps_z": "wall"}},
+            removes=("equation of state", "XSPH", "initial density", "repulsive receding", "time step",
+                     "repulsive eps(z)")),
     # not a setting SPHysics has: its own dt rule (variable_time_step_2D.f) gives 2.28e-5 s at t = 0.0075 s in
     # case sphysics (its DT file), where libsph's cfl 0.2 gives 2.7e-5 s and the receding form's drag, under the
     # 2 dt leapfrog, pulls the corner particle through the floor at 0.0098 s; cfl 0.17 gives about SPHysics' dt

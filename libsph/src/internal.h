@@ -87,6 +87,7 @@ struct sph_world {
     sph_integrator integrator;
     int verlet_euler_every, verlet_dufort_frankel;
     double cfl, force_cfl, visc_cfl, dt_fixed, dt_min;
+    sph_dt_rule dt_rule;
     double domain_lo[SPH_MAX_DIM], domain_hi[SPH_MAX_DIM];
     int n_threads;
 
@@ -250,6 +251,14 @@ static inline double sph_eos_pressure(const sph_world *w, double rho)
     if (w->eos == SPH_EOS_TAIT) return w->tait_b * (pow(rho / w->rho0, w->tait_gamma) - 1.0);
     return w->c * w->c * (rho - w->rho0);
 }
+/* The sound speed of a particle of density rho: c for Eq. 7; for Tait,
+ * sqrt(dP/drho) = c (rho/rho0)^((gamma - 1)/2) (SPHysics EoS_Tait_2D.f writes the exponent 3, gamma = 7). */
+static inline double sph_eos_sound_speed(const sph_world *w, double rho)
+{
+    if (w->eos == SPH_EOS_TAIT) return w->c * pow(rho / w->rho0, 0.5 * (w->tait_gamma - 1.0));
+    return w->c;
+}
+
 static inline double sph_eos_density(const sph_world *w, double p)
 {
     /* Tait has no density for a tension beyond -B: held at rho0 1e-6^(1/gamma) */

@@ -11,7 +11,7 @@
 #include <omp.h>
 #endif
 
-#include "internal.h"
+#include "pair.h"
 
 double sph_clock(void)
 {
@@ -126,13 +126,85 @@ sph_status sph_compute_rates(sph_world *w)
     return SPH_OK;
 }
 
-/* The variable step (Monaghan & Kos 1999, as SPHysics; viscous bound of
- * Morris et al. 1997): dt = min(cfl h / (c + |v|max), force_cfl sqrt(h / |a|max),
- * visc_cfl h^2 / nu_max). */
+/* sph_dt_rule's names and docs, in its order */
+static const char *const dt_rule_names[] = {"libsph", "sphysics"};
+static const char *const dt_rule_docs[] = {
+    "min(cfl h/(c + |v|max), force_cfl sqrt(h/|a|max), visc_cfl h^2/nu_max) (Monaghan & Kos 1999; Morris et al. 1997)",
+    "SPHysics 2D's (variable_time_step_2D.f): cfl min(sqrt(h/|a|), h/(c_max + h max_ij v_ij.r_ij/(r_ij^2 + (0.1h)^2)))"};
+
+const char *sph_dt_rule_name(int rule)
+{
+    return rule >= 0 && rule < (int)(sizeof dt_rule_names / sizeof dt_rule_names[0]) ? dt_rule_names[rule] : NULL;
+}
+
+const char *sph_dt_rule_doc(int rule) { return sph_dt_rule_name(rule) ? dt_rule_docs[rule] : NULL; }
+
+/* SPHysics 2D's step (variable_time_step_2D.f, after Monaghan 1989 and
+ * Monaghan & Kos 1999): dt = CFL min(dt_1, dt_2) with
+ *   dt_1 = sqrt(h) / |a_k + g|^(1/2), k the particle of the largest |a - g|
+ *          (its pair and boundary forces; the last such index, as its .ge.),
+ *   dt_2 = h / (c_max + h max(0, max_ij v_ij.r_ij / (r_ij^2 + eta^2))), eta = 0.1 h,
+ * the max over the pairs closer than 2h of a fluid particle with any particle
+ * (celij_BC_Dalrymple_2D.f and celij_BC_Monaghan_2D.f take the boundary pairs
+ * too), and c_max the largest sound speed of the fluid, c (rho/rho0)^((gamma-1)/2)
+ * for Tait (EoS_Tait_2D.f writes the exponent 3, gamma = 7). SPHysics has no
+ * viscous bound. Departure: for the repulsive wall SPHysics' c_max also
+ * takes its boundary particles' c0; the fluid's is used here. */
+static double sphysics_dt(const sph_world *w)
+{
+    const int nf = w->n_fluid;
+    const double h = w->h, eta2 = 0.01 * h * h, g0 = w->gravity[0], g1 = w->gravity[1];
+    const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
+    const double *ax = w->rates.acc[0], *ay = w->rates.acc[1];
+    const sph_grid *grid = &w->grid;
+    double rate = 0.0, rho_max = 0.0;
+#pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : rate, rho_max)
+    for (int i = 0; i < nf; i++) {
+        if (w->rho[i] > rho_max) rho_max = w->rho[i];
+        const cell_block b = block_of(grid, i);
+        for (int yy = b.y0; yy <= b.y1; yy++) {
+            const int kb = grid->cell_start[yy * b.ncx + b.x0], ke = grid->cell_start[yy * b.ncx + b.x1 + 1];
+            for (int kk = kb; kk < ke; kk++) {
+                const int j = grid->index[kk];
+                const double dx = x[i] - x[j], dy = y[i] - y[j], r2 = dx * dx + dy * dy;
+                if (!(r2 < 4.0 * h * h && r2 > 1e-18)) continue;
+                const double q = (dx * (vx[i] - vx[j]) + dy * (vy[i] - vy[j])) / (r2 + eta2);
+                if (q > rate) rate = q;
+            }
+        }
+    }
+    /* the particle of the largest |a - g|, serially so that a tie picks the same one for any threads */
+    int k = -1;
+    double f_max = -1.0;
+    for (int i = 0; i < nf; i++) {
+        const double f = hypot(ax[i] - g0, ay[i] - g1);
+        if (f >= f_max) {
+            f_max = f;
+            k = i;
+        }
+    }
+    const double a = k >= 0 ? hypot(ax[k], ay[k]) : hypot(g0, g1);
+    const double dt_1 = a > 0.0 ? sqrt(h / a) : INFINITY;
+    const double c_max = sph_eos_sound_speed(w, rho_max);
+    const double dt_2 = h / (c_max + h * rate);
+    return w->cfl * fmin(dt_1, dt_2);
+}
+
+/* The variable step: SPHysics' (above) or, by default, after Monaghan & Kos
+ * (1999) with the viscous bound of Morris et al. (1997):
+ * dt = min(cfl h / (c + |v|max), force_cfl sqrt(h / |a|max), visc_cfl h^2 / nu_max). */
 static sph_status choose_dt(sph_world *w, double *dt_out)
 {
     if (w->dt_fixed > 0.0) {
         *dt_out = w->dt_fixed;
+        return SPH_OK;
+    }
+    if (w->dt_rule == SPH_DT_SPHYSICS) {
+        const double dt = sphysics_dt(w);
+        if (!(dt >= w->dt_min))
+            return sph_fail(w, SPH_ERR_BLOWUP, "time step collapsed at step %ld (t = %.6g s): dt = %.3g s < dt_min = "
+                            "%.3g s (SPHysics' rule)", w->step + 1, w->time, dt, w->dt_min);
+        *dt_out = dt;
         return SPH_OK;
     }
     const int nf = w->n_fluid;

@@ -14,10 +14,19 @@
  * so that the P of neighbouring wall particles add up to exactly 1 along
  * the wall and the force does not ripple at the spacing (Monaghan & Kos's
  * interpolation; the guide's 2 pi over the same support would not sum to 1).
- * eps = eps(z) + eps(u_n) scales the force with depth and approach speed:
- *   eps(z) = 0.02 above the initial still-water level, |z|/h0 + 0.02 down to
- *   depth h0, 1 below; eps(u_n) = min(eps_u |u_n| / c, 1) when approaching, else 0
- *   (eps_u = 40 in SPHysics 2D's monaghanBC_2D.f, 20 in its guide).
+ * eps = eps(z) + eps(u_n) scales the force with depth and approach speed;
+ * eps(u_n) = min(eps_u |u_n| / c, 1) when approaching, else 0 (eps_u = 40 in
+ * SPHysics 2D's monaghanBC_2D.f, 20 in its guide). eps(z), `eps_z`:
+ *  - fluid (default): from the fluid particle's depth below the initial
+ *    still-water level, 0.02 above it, |z|/h0 + 0.02 down to depth h0, 1 below
+ *    (the SPHysics guide's Eq. 2.16 read with z the fluid's);
+ *  - wall (SPHysics 2D monaghanBC_2D.f): from the wall particle's height z_b
+ *    above the lowest wall particle, e = |1 - z_b/h_SWL|, h_SWL the initial
+ *    height of the highest fluid particle above it: 1 if e > 0.98 (the floor),
+ *    else 0.02 + u_b^2/(2 |g| h_SWL) when the fluid particle is above h_SWL,
+ *    else 0.02 + e + u_b^2/(2 |g| h_SWL), u_b the wall's velocity.
+ * A takes the fluid particle's own sound speed (SPHysics' cs(i)), which is c
+ * for Eq. 7 and c (rho/rho0)^((gamma - 1)/2) for Tait.
  * `receding` adds SPHysics' weaker A for a particle moving away from the wall.
  */
 #include <math.h>
@@ -39,7 +48,10 @@ typedef struct repulsive_params {
     double depth;   /* the row behind the wall line, / d0 */
     double eps_u;   /* eps(u_n) = min(eps_u |u_n| / c, 1) */
     int receding;   /* SPHysics' weaker A for receding particles */
+    int eps_z;      /* EPS_Z_* */
 } repulsive_params;
+
+enum { EPS_Z_FLUID, EPS_Z_WALL };
 
 /* Spacings far below h cost O(n^2) a step and can run to billions of particles (docs/hardening.md, L4). */
 static const sph_wall_param params[] = {
@@ -62,11 +74,17 @@ static const sph_wall_param params[] = {
     {{"receding", SPH_PARAM_FLAG, REP_RECEDING, 0, 1, 0, "", "",
       "a receding particle feels A - c u_n sqrt(coef/0.01) / h (SPHysics monaghanBC), attractive past 0.01 c / beta"},
      offsetof(repulsive_params, receding)},
+    {{"eps_z", SPH_PARAM_CHOICE, EPS_Z_FLUID, 0, 1, 0, "", "fluid|wall",
+      "eps(z) from the fluid particle's depth below the still-water level (fluid) or from the wall particle's height "
+      "as SPHysics 2D's monaghanBC (wall)"},
+     offsetof(repulsive_params, eps_z)},
 };
 
 typedef struct repulsive_state {
     sph_wall_particles wp;
     double surface, depth; /* initial still-water level and depth along gravity [m] */
+    double bottom, swl;    /* eps_z = wall: the lowest wall particle's height, and h_SWL above it [m] */
+    double *eps_wall;      /* eps_z = wall: e of each wall particle, or -1 where it is 1 (near the bottom) */
 } repulsive_state;
 
 static sph_status init(sph_world *w)
@@ -84,7 +102,22 @@ static sph_status init(sph_world *w)
     const double db = ((const repulsive_params *)w->wall_params)->spacing * w->d0;
     /* one row `depth` behind the wall line; it runs one spacing past the ends so that P sums to 1 up to a corner */
     const double depth = ((const repulsive_params *)w->wall_params)->depth * w->d0;
-    return sph_wall_particles_place(w, &rs->wp, db, 1, depth, 0.0, 0.0, depth + db, w->rho0 * db * w->d0);
+    const int first = w->n;
+    sph_status st = sph_wall_particles_place(w, &rs->wp, db, 1, depth, 0.0, 0.0, depth + db, w->rho0 * db * w->d0);
+    if (st) return st;
+    /* heights as y: the walls here are 2D with gravity along -y (SPHysics' z) */
+    const int nb = rs->wp.count;
+    rs->bottom = INFINITY;
+    for (int q = 0; q < nb; q++) rs->bottom = fmin(rs->bottom, w->pos[1][first + q]);
+    if (!(rs->eps_wall = malloc((size_t)(nb ? nb : 1) * sizeof(double))))
+        return sph_fail(w, SPH_ERR_NOMEM, "out of memory for the wall particles' eps(z)");
+    /* h_SWL: SPHysics' still-water depth, the top fluid particle's height above its floor row */
+    rs->swl = ytop - rs->bottom;
+    for (int q = 0; q < nb; q++) {
+        const double e = fabs(1.0 - (w->pos[1][first + q] - rs->bottom) / rs->swl);
+        rs->eps_wall[q] = !(e <= 1.0 - 0.02) ? -1.0 : e; /* also no fluid above the bottom row: e is not a number */
+    }
+    return SPH_OK;
 }
 
 static void destroy(sph_world *w)
@@ -92,15 +125,32 @@ static void destroy(sph_world *w)
     repulsive_state *rs = w->wall_state;
     if (!rs) return;
     sph_wall_particles_free(&rs->wp);
+    free(rs->eps_wall);
     free(rs);
     w->wall_state = NULL;
 }
 
-/* eps(z): from the depth below the initial still-water level */
+/* eps(z), eps_z = fluid: from the fluid particle's depth below the initial still-water level */
 static inline double eps_z(const repulsive_state *rs, double y)
 {
     const double z = y - rs->surface;
     return z >= 0.0 ? 0.02 : (-z <= rs->depth ? -z / rs->depth + 0.02 : 1.0);
+}
+
+/* eps(z), eps_z = wall: SPHysics' (monaghanBC_2D.f), of wall particle q for a fluid particle at height y;
+ * head = u_b^2 / (2 |g| h_SWL) of the wall's velocity */
+static inline double eps_z_wall(const repulsive_state *rs, int q, double y, double head)
+{
+    const double e = rs->eps_wall[q];
+    if (e < 0.0) return 1.0;
+    return y - rs->bottom > rs->swl ? 0.02 + head : 0.02 + e + head;
+}
+
+/* 1 / (2 |g| h_SWL) of SPHysics' dynamic head u_b^2 / (2 |g| h_SWL); 0 without gravity (still walls need none) */
+static double dynamic_head_scale(const sph_world *w, const repulsive_state *rs)
+{
+    const double g = hypot(w->gravity[0], w->gravity[1]);
+    return g > 0.0 && rs->swl > 0.0 ? 1.0 / (2.0 * g * rs->swl) : 0.0;
 }
 
 /* Is the fluid particle at (dx, dy) from a wall particle of normal n within its
@@ -124,8 +174,8 @@ static void add_rates(sph_world *w)
     const sph_grid *g = &w->grid;
     const repulsive_params *pm = w->wall_params;
     const double h = w->h, db = pm->spacing * w->d0;
-    const double A = pm->coef * w->c * w->c / h;
-    const double B = pm->receding ? w->c * sqrt(pm->coef / 0.01) / h : 0.0; /* c / (beta h), beta^2 = 0.01 / coef */
+    const double beta = sqrt(pm->coef / 0.01); /* 1 / beta of SPHysics, beta^2 = 0.01 / coef */
+    const double head_scale = dynamic_head_scale(w, rs);
     const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
     const double *nx = rs->wp.normal[0], *ny = rs->wp.normal[1];
     double *ax = w->rates.acc[0], *ay = w->rates.acc[1];
@@ -133,6 +183,8 @@ static void add_rates(sph_world *w)
     for (int i = 0; i < nf; i++) {
         const cell_block b = block_of(g, i);
         const double ez = eps_z(rs, y[i]);
+        const double ci = sph_eos_sound_speed(w, w->rho[i]); /* SPHysics' cs(i) */
+        const double A = pm->coef * ci * ci / h, B = pm->receding ? ci * beta / h : 0.0;
         double sax = 0.0, say = 0.0;
         for (int yy = b.y0; yy <= b.y1; yy++) {
             const int kb = g->cell_start[yy * b.ncx + b.x0], ke = g->cell_start[yy * b.ncx + b.x1 + 1];
@@ -145,7 +197,10 @@ static void add_rates(sph_world *w)
                 const double un = (vx[i] - vx[j]) * nx[q] + (vy[i] - vy[j]) * ny[q];
                 const double R = (un > 0.0 ? A - B * un : A) * (1.0 - qq) / sqrt(qq);
                 const double eu = un < 0.0 ? fmin(pm->eps_u * -un / w->c, 1.0) : 0.0;
-                const double f = R * P * (ez + eu);
+                const double e = pm->eps_z == EPS_Z_WALL
+                                     ? eps_z_wall(rs, q, y[i], (vx[j] * vx[j] + vy[j] * vy[j]) * head_scale)
+                                     : ez;
+                const double f = R * P * (e + eu);
                 sax += f * nx[q];
                 say += f * ny[q];
             }
@@ -158,26 +213,28 @@ static void add_rates(sph_world *w)
 /* The potential of R: Phi_i = sum_j A 2h eps(z) P(chi) G(q), G(q) = int_q^1 (1 - s)/sqrt(s) ds
  * = 4/3 - 2 sqrt(q) + 2/3 q^(3/2), so that -dPhi/dpsi = A eps(z) P (1 - q)/sqrt(q) is the force
  * along the normal. eps(u_n) (and the receding form) depend on the velocity and hold no energy;
- * the small variations of eps(z) and P across a particle's path are left out, as the force
- * leaves them out. Summed serially over a cell list of the current positions. */
+ * the small variations of eps(z), P and (Tait) the particle's A across its path are left out,
+ * as the force leaves them out. Summed serially over a cell list of the current positions. */
 static double energy(const sph_world *w)
 {
     const repulsive_state *rs = w->wall_state;
     const repulsive_params *pm = w->wall_params;
     const int n = w->n, nf = w->n_fluid;
     const double h = w->h, db = pm->spacing * w->d0;
-    const double A2h = pm->coef * w->c * w->c / h * 2.0 * h;
+    const double head_scale = dynamic_head_scale(w, rs);
     double lo[SPH_MAX_DIM] = {0}, hi[SPH_MAX_DIM] = {0}, cell[SPH_MAX_DIM];
     sph_particle_box(w, lo, hi); /* the step's own box, so a blown-up world gives the domain */
     sph_cell_size(h, cell);
     sph_grid g;
     memset(&g, 0, sizeof g);
     if (sph_grid_build(&g, 2, (const double *const *)w->pos, n, lo, hi, cell, 1)) return NAN;
-    const double *x = w->pos[0], *y = w->pos[1], *nx = rs->wp.normal[0], *ny = rs->wp.normal[1];
+    const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
+    const double *nx = rs->wp.normal[0], *ny = rs->wp.normal[1];
     double total = 0.0;
     for (int i = 0; i < nf; i++) {
         const cell_block b = block_of(&g, i);
-        const double ez = eps_z(rs, y[i]);
+        const double ez = eps_z(rs, y[i]), ci = sph_eos_sound_speed(w, w->rho[i]);
+        const double A2h = pm->coef * ci * ci / h * 2.0 * h;
         double phi = 0.0;
         for (int yy = b.y0; yy <= b.y1; yy++) {
             const int kb = g.cell_start[yy * b.ncx + b.x0], ke = g.cell_start[yy * b.ncx + b.x1 + 1];
@@ -188,10 +245,13 @@ static double energy(const sph_world *w)
                 double qq, P;
                 if (!in_reach(x[i] - x[j], y[i] - y[j], nx[q], ny[q], h, db, &qq, &P)) continue;
                 const double sq = sqrt(qq);
-                phi += P * (4.0 / 3.0 - 2.0 * sq + 2.0 / 3.0 * qq * sq);
+                const double e = pm->eps_z == EPS_Z_WALL
+                                     ? eps_z_wall(rs, q, y[i], (vx[j] * vx[j] + vy[j] * vy[j]) * head_scale)
+                                     : ez;
+                phi += e * P * (4.0 / 3.0 - 2.0 * sq + 2.0 / 3.0 * qq * sq);
             }
         }
-        total += w->mass[i] * A2h * ez * phi;
+        total += w->mass[i] * A2h * phi;
     }
     sph_grid_free(&g);
     return total;

@@ -57,6 +57,7 @@ sph_world_def sph_default_world_def(void)
     d.tait_gamma = 7.0;
     d.xsph = 0.0;
     d.loss = SPH_LOSS_WALL_PARTICLES;
+    d.dt_rule = SPH_DT_LIBSPH;
     d.integrator = SPH_INTEGRATOR_VERLET;
     d.verlet_euler_every = 40;
     d.verlet_dufort_frankel = 1;
@@ -208,6 +209,8 @@ static sph_status validate_def(sph_world *w, const sph_world_def *def)
         return sph_fail(w, SPH_ERR_INVALID, "def.eos %d is not a known equation of state", (int)def->eos);
     if (!(def->tait_gamma >= 1.0 && def->tait_gamma <= 20.0))
         return sph_fail(w, SPH_ERR_INVALID, "def.tait_gamma must be in [1, 20], got %g", def->tait_gamma);
+    if (!sph_dt_rule_name((int)def->dt_rule))
+        return sph_fail(w, SPH_ERR_INVALID, "def.dt_rule %d is not a known time-step rule", (int)def->dt_rule);
     if (!sph_loss_name((int)def->loss))
         return sph_fail(w, SPH_ERR_INVALID, "def.loss %d is not a known loss rule", (int)def->loss);
     if (!(def->xsph >= 0.0 && def->xsph <= 1.0))
@@ -377,6 +380,7 @@ static sph_status setup(sph_world *w, const sph_world_def *def)
     w->force_cfl = def->force_cfl;
     w->visc_cfl = def->visc_cfl;
     w->dt_fixed = def->dt_fixed;
+    w->dt_rule = def->dt_rule;
 #ifdef _OPENMP
     w->n_threads = def->n_threads > 0 ? def->n_threads : omp_get_max_threads();
 #else
@@ -619,6 +623,10 @@ static uint64_t params_hash(const sph_world *w)
     if (w->eos != SPH_EOS_LINEAR || w->xsph != 0.0) {
         const double more[] = {(double)w->eos, w->tait_gamma, w->xsph};
         hsh = hash_bytes(hsh, more, sizeof more);
+    }
+    if (w->dt_rule != SPH_DT_LIBSPH) { /* likewise; the loss rule changes no state, so it is not hashed */
+        const int rule = (int)w->dt_rule;
+        hsh = hash_bytes(hsh, &rule, sizeof rule);
     }
     /* the wall method and its own parameters */
     hsh = hash_bytes(hsh, w->wall->name, strlen(w->wall->name));

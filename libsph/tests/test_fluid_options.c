@@ -99,3 +99,81 @@ void test_xsph_displacement(void)
     free(vel);
     test_tank_free(&t);
 }
+
+/* SPHysics' time-step rule (variable_time_step_2D.f) against a brute-force
+ * evaluation over every pair, on a Tait tank over dynamic wall particles
+ * moving up at 0.5 m/s: the fluid's own pairs then have v_ij.r_ij = 0, so the
+ * largest v.r/(r^2 + eta^2) comes from the floor's wall particles, which the
+ * rule must take in. Verlet evaluates the rates once, at the step's start,
+ * so the accelerations read after the step are the ones the rule saw. */
+void test_dt_rule_sphysics(void)
+{
+    test_tank t;
+    test_tank_init(&t, 10, 6, 0.01);
+    t.def.eos = SPH_EOS_TAIT;
+    t.def.wall_method = "dynamic";
+    t.def.n_threads = 1;
+    const int nf = t.def.n_particles;
+    double *vel = calloc(2 * (size_t)nf, sizeof(double));
+    for (int i = 0; i < nf; i++) vel[2 * i + 1] = 0.5;
+    t.def.vel = vel;
+    double dts[2];
+    for (int rule = 0; rule < 2; rule++) {
+        t.def.dt_rule = rule ? SPH_DT_SPHYSICS : SPH_DT_LIBSPH;
+        sph_world *w = test_create(&t.def);
+        REQUIRE(w, "world");
+        const int n = sph_world_particle_count(w);
+        const double *f;
+        double *x = malloc((size_t)n * sizeof(double)), *y = malloc((size_t)n * sizeof(double));
+        double *vy = malloc((size_t)n * sizeof(double)), *rho = malloc((size_t)n * sizeof(double));
+        double *store[] = {x, y, vy, rho};
+        const sph_field fields[] = {SPH_FIELD_X, SPH_FIELD_Y, SPH_FIELD_VY, SPH_FIELD_RHO};
+        for (int k = 0; k < 4; k++) {
+            REQUIRE(sph_world_field(w, fields[k], &f) == SPH_OK, "field");
+            memcpy(store[k], f, (size_t)n * sizeof(double));
+        }
+        REQUIRE(sph_world_step(w) == SPH_OK, "%s", sph_world_message(w));
+        dts[rule] = sph_world_last_dt(w);
+        if (rule) {
+            const double h = sph_world_h(w), c = sph_world_sound_speed(w), eta2 = 0.01 * h * h;
+            double rate = 0.0, rho_max = 0.0, f_max = -1.0;
+            int k = -1, from_wall = 0;
+            const double *ax, *ay;
+            REQUIRE(sph_world_field(w, SPH_FIELD_AX, &ax) == SPH_OK && sph_world_field(w, SPH_FIELD_AY, &ay) == SPH_OK,
+                    "acc");
+            for (int i = 0; i < nf; i++) {
+                rho_max = fmax(rho_max, rho[i]);
+                for (int j = 0; j < n; j++) {
+                    const double dx = x[i] - x[j], dy = y[i] - y[j], r2 = dx * dx + dy * dy;
+                    if (!(r2 < 4.0 * h * h && r2 > 1e-18)) continue;
+                    const double q = dy * (vy[i] - vy[j]) / (r2 + eta2); /* vx = 0 */
+                    if (q > rate) {
+                        rate = q;
+                        from_wall = j >= nf;
+                    }
+                }
+                const double fa = hypot(ax[i], ay[i] + 9.81);
+                if (fa >= f_max) {
+                    f_max = fa;
+                    k = i;
+                }
+            }
+            const double dt_1 = sqrt(h / hypot(ax[k], ay[k]));
+            const double dt_2 = h / (c * pow(rho_max / 1000.0, 3.0) + h * rate);
+            const double want = 0.2 * fmin(dt_1, dt_2);
+            MEASURED("SPHysics rule: dt = %.6g s (brute force %.6g s; dt_1 %.3g, dt_2 %.3g; largest v.r/(r^2+eta^2) "
+                     "%.4g 1/s, from a wall particle: %d); the libsph rule gives %.6g s",
+                     dts[1], want, dt_1, dt_2, rate, from_wall, dts[0]);
+            CHECK(from_wall && rate > 0.0, "the wall particles should set the pair rate here");
+            CHECK(fabs(dts[1] - want) <= 1e-12 * want, "dt %.17g, want %.17g", dts[1], want);
+        }
+        free(x);
+        free(y);
+        free(vy);
+        free(rho);
+        sph_world_destroy(w);
+    }
+    CHECK(fabs(dts[0] - dts[1]) > 1e-3 * dts[0], "the two rules should differ here: %g and %g", dts[0], dts[1]);
+    free(vel);
+    test_tank_free(&t);
+}

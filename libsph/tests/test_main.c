@@ -43,7 +43,9 @@ const char *test_current = "";
     X(integrator_order, 0)              \
     X(eos_tait, 0)                      \
     X(xsph_displacement, 0)             \
+    X(dt_rule_sphysics, 0)              \
     X(repulsive_potential_gives_force, 0) \
+    X(repulsive_eps_z_sphysics, 0)      \
     X(still_tank_every_method, 1)      \
     X(adami_wall_pressure_hydrostatic, 0) \
     X(adami_particle_thrown_at_wall, 0)   \

@@ -22,8 +22,17 @@ void test_repulsive_potential_gives_force(void)
     def.n_walls = 1;
     def.n_particles = 1;
     def.pos = pos;
+    /* each eps(z) form, and Tait with a compressed particle (A from its own sound speed) */
+    double rho = 1010.0;
+    def.rho = &rho;
+    sph_param_value wall_form[1] = {{"eps_z", 0.0}};
+    def.wall_params = wall_form;
+    def.n_wall_params = 1;
     double worst = 0.0, largest = 0.0;
+    for (int form = 0; form < 4; form++)
     for (double x = 0.2 * d0; x < 3.0 * d0; x += 0.137 * d0) {
+        wall_form[0].value = form & 1; /* fluid, wall */
+        def.eos = form & 2 ? SPH_EOS_TAIT : SPH_EOS_LINEAR;
         pos[0] = x;
         sph_world *w = NULL;
         REQUIRE(sph_world_create(&def, &w) == SPH_OK, "create: %s", sph_world_message(w));
@@ -47,4 +56,54 @@ void test_repulsive_potential_gives_force(void)
     CHECK(largest > 0.0, "the test needs the wall to push");
     /* central differences at dx = 1e-6 d0: measured 1e-7 of the force; bound 1e-5 */
     CHECK(worst < 1e-5 * largest, "the potential's slope is off the force by %.3g N (of %.3g)", worst, largest);
+}
+
+/* eps_z = wall is SPHysics' monaghanBC_2D.f: a fluid particle at rest 10 d0 up
+ * a side wall, far from the floor, feels sum_b A (1 - q)/sqrt(q) P(chi)
+ * (0.02 + |1 - z_b/h_SWL|) from the side wall's particles b, z_b their height
+ * above the lowest wall particle and h_SWL the fluid's (here the particle's). */
+void test_repulsive_eps_z_sphysics(void)
+{
+    const double d0 = 0.01;
+    sph_wall_segment walls[2] = {{{0, 0, 0}, {0.3, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01},
+                                 {{0, 0.3, 0}, {0, 0, 0}, {1, 0, 0}, {0, 0, 0}, 0.01}};
+    double pos[2] = {0.6 * d0, 10.2 * d0};
+    sph_world_def def = sph_default_world_def();
+    def.d0 = d0;
+    def.gravity[1] = 0.0;
+    def.sound_speed = 10.0;
+    def.wall_method = "repulsive";
+    def.walls = walls;
+    def.n_walls = 2;
+    def.n_particles = 1;
+    def.pos = pos;
+    sph_param_value form[1] = {{"eps_z", 1.0}};
+    def.wall_params = form;
+    def.n_wall_params = 1;
+    double got[2];
+    for (int k = 0; k < 2; k++) {
+        form[0].value = 1 - k; /* wall, then fluid */
+        sph_world *w = NULL;
+        REQUIRE(sph_world_create(&def, &w) == SPH_OK, "create: %s", sph_world_message(w));
+        REQUIRE(sph_compute_rates(w) == SPH_OK, "rates: %s", sph_world_message(w));
+        got[k] = w->rates.acc[0][0];
+        if (k == 0) {
+            const double h = w->h, A = 0.01 * 10.0 * 10.0 / h;
+            double bottom = INFINITY, want = 0.0;
+            for (int j = 1; j < w->n; j++) bottom = fmin(bottom, w->pos[1][j]);
+            const double swl = pos[1] - bottom;
+            for (int j = 1; j < w->n; j++) {
+                const double psi = pos[0] - w->pos[0][j], chi = fabs(pos[1] - w->pos[1][j]);
+                if (w->pos[0][j] >= 0.0 || psi >= 2.0 * h || chi >= d0) continue; /* the side wall's, in reach */
+                const double q = psi / (2.0 * h), P = 0.5 * (1.0 + cos(3.14159265358979323846 * chi / d0));
+                const double e = fabs(1.0 - (w->pos[1][j] - bottom) / swl);
+                want += A * (1.0 - q) / sqrt(q) * P * (e > 0.98 ? 1.0 : 0.02 + e);
+            }
+            MEASURED("eps_z = wall: a = %.6g m/s^2, by hand %.6g", got[0], want);
+            CHECK(fabs(got[0] - want) <= 1e-12 * fabs(want) && want > 0.0, "a = %.17g, want %.17g", got[0], want);
+        }
+        sph_world_destroy(w);
+    }
+    MEASURED("eps_z = fluid: a = %.6g m/s^2", got[1]);
+    CHECK(fabs(got[0] - got[1]) > 0.1 * fabs(got[1]), "the two forms should differ here: %g, %g", got[0], got[1]);
 }

@@ -338,3 +338,5 @@ def test_loss_rule_reaches_the_library():
             sim.step()
     with pytest.raises(ValueError, match="solver.loss"):
         small_column(loss="anywhere").validate()
+    with pytest.raises(ValueError, match="solver.dt_rule"):
+        small_column(dt_rule="courant").validate()

@@ -349,12 +349,14 @@ def test_variant_key_names_the_run_and_a_run_with_other_settings_is_not_taken_fo
         Spec("sphysics2d", "dynamic", "defaults")
     names = [s.name for s in specs(("sphysics2d", "libsph"), ("repulsive",))]
     assert names == ["sphysics2d-repulsive", "libsph-repulsive-defaults", "libsph-repulsive-tait-xsph",
-                     "libsph-repulsive-as-sphysics", "libsph-repulsive-as-sphysics-cfl0.17"]
+                     "libsph-repulsive-as-sphysics", "libsph-repulsive-as-sphysics-dt",
+                     "libsph-repulsive-as-sphysics-cfl0.17"]
     assert "libsph-dynamic-as-sphysics-nofloor" in [s.name for s in specs(("libsph",), ("dynamic",))]
     # the settings reach the case the library runs
     rep = build(CASE, "repulsive", VARIANTS["as-sphysics"])
     assert (rep.solver.eos, rep.solver.xsph) == ("tait", 0.5)
     assert sphwall.Simulation(rep, n_threads=1).wall_params["receding"] is True
+    assert build(CASE, "dynamic", VARIANTS["as-sphysics-dt"]).resolved().solver.dt_rule == "sphysics"
     dyn = sphwall.Simulation(build(CASE, "dynamic", VARIANTS["as-sphysics-nofloor"]), n_threads=1)
     assert dyn.wall_params["rho_min"] == "none"
     assert VARIANTS["as-sphysics"].key("dynamic")["wall_params"] == {}  # receding is the repulsive wall's only

@@ -19,7 +19,7 @@
 
 /* The version: changed whenever results change, even in the last bits (a sweep's keys hold it). */
 #define SPH_VERSION_MAJOR 0
-#define SPH_VERSION_MINOR 5
+#define SPH_VERSION_MINOR 6
 #define SPH_VERSION_PATCH 0
 /* Set by sph_default_world_def; a def that skipped it is refused. */
 #define SPH_DEF_COOKIE 1397770308
@@ -52,6 +52,12 @@ typedef enum sph_eos {
     SPH_EOS_LINEAR = 0, /* P = c^2 (rho - rho0), the paper's Eq. 7 (default) */
     SPH_EOS_TAIT = 1    /* P = B ((rho/rho0)^gamma - 1), B = c^2 rho0 / gamma (Monaghan 1994; SPHysics, DualSPHysics) */
 } sph_eos;
+
+/* How the variable time step is chosen (step.c choose_dt). */
+typedef enum sph_dt_rule {
+    SPH_DT_LIBSPH = 0,  /* min(cfl h/(c + |v|max), force_cfl sqrt(h/|a|max), visc_cfl h^2/nu_max) (default) */
+    SPH_DT_SPHYSICS = 1 /* SPHysics 2D's: cfl min(sqrt(h/|a|), h/(c_max + h max_ij v_ij.r_ij/(r^2 + (0.1h)^2))) */
+} sph_dt_rule;
 
 /* When a fluid particle counts as lost through a wall (the blow-up check of every step). */
 typedef enum sph_loss {
@@ -142,6 +148,7 @@ typedef struct sph_world_def {
     double visc_cfl;       /* dt <= visc_cfl * h^2 / nu_max (Morris et al. 1997); default 0.125 */
     double dt_fixed;       /* > 0: use this step [s] instead of the variable one; default 0 */
     double dt_min;         /* a step below this is a blow-up [s]; default 0 = 1e-3 * cfl * h / c */
+    sph_dt_rule dt_rule;   /* default SPH_DT_LIBSPH; SPH_DT_SPHYSICS uses cfl only */
     double domain_lo[3];   /* a fluid particle leaving [domain_lo, domain_hi] is a blow-up [m]; */
     double domain_hi[3];   /*   both all zero (default) = the box of walls and particles, grown by half its size each way */
     int n_threads;         /* OpenMP threads for this world, 0 to 1024; default 0 = the OpenMP default */
@@ -205,6 +212,8 @@ const char *sph_viscosity_name(int viscosity);
 const char *sph_viscosity_doc(int viscosity);
 const char *sph_eos_name(int eos);
 const char *sph_eos_doc(int eos);
+const char *sph_dt_rule_name(int rule);
+const char *sph_dt_rule_doc(int rule);
 const char *sph_loss_name(int loss);
 const char *sph_loss_doc(int loss);
 
