@@ -19,11 +19,11 @@ from pathlib import Path
 
 from .. import folder_runs
 from . import series
-from .case import WALLS, PeerCase
+from .case import SIDE_WALLS, WALLS, PeerCase
 
 RUNS = folder_runs.RUNS / "peers"
 BUILD = folder_runs.ROOT / "build" / "peers"
-SIDES = ("sphysics2d", "libsph")
+SIDES = ("sphysics2d", "pysph", "libsph")
 
 
 @dataclass(frozen=True)
@@ -56,16 +56,18 @@ class Spec:
         return VARIANTS[self.variant].key(self.wall)
 
 
-def specs(sides=SIDES, walls=WALLS, variants=None) -> list[Spec]:
-    """Per wall: the peers' runs, then libsph's, one per variant that runs with that wall."""
+def specs(sides=SIDES, walls=WALLS, variants=None, case: PeerCase | None = None) -> list[Spec]:
+    """Per wall: the runs of the peers that have it, then libsph's, one per variant that runs with
+    that wall (and, given a case, with the case: pysph_side.supports, Variant.runs)."""
     from .libsph_side import variants_for
+    from .pysph_side import supports
 
     out = []
     for w in walls:
         for s in sides:
             if s == "libsph":
-                out += [Spec(s, w, v.name) for v in variants_for(w, variants)]
-            else:
+                out += [Spec(s, w, v.name) for v in variants_for(w, variants, case)]
+            elif w in SIDE_WALLS[s] and not (s == "pysph" and case is not None and supports(case)):
                 out.append(Spec(s, w))
     return out
 
@@ -101,8 +103,19 @@ def reread(spec: Spec, case: PeerCase, root: Path = RUNS) -> bool:
     """Read a finished SPHysics run's series again from the output it left in build/peers
     (after series.py changed); False when there is nothing to read."""
     done = load(spec, case, root)
-    if done is None or spec.side != "sphysics2d" or not done.get("case_dir"):
+    if done is None or spec.side not in ("sphysics2d", "pysph") or not done.get("case_dir"):
         return False
+    if spec.side == "pysph":
+        from . import pysph_side
+
+        try:
+            rows, _ = pysph_side.read_series(case, Path(done["case_dir"]))
+        except (OSError, ValueError):
+            return False
+        if rows[-1]["step"] != done["steps"]:
+            return False  # the folder holds another run's output
+        series.write(folder(spec, case, root) / "series.csv", rows)
+        return True
     from . import sphysics2d as sph
 
     case_dir = Path(done["case_dir"])
@@ -119,6 +132,8 @@ def run(spec: Spec, case: PeerCase, root: Path = RUNS, *, sources: dict | None =
         log=print) -> dict:
     """Run `spec` unless it has finished for this case; returns its result.
     A peer that cannot be built or run raises sphysics2d.PeerUnavailable."""
+    from .sphysics2d import PeerUnavailable
+
     done = load(spec, case, root)
     out = folder(spec, case, root)
     if done is not None and not _series_current(out):
@@ -164,6 +179,22 @@ def run(spec: Spec, case: PeerCase, root: Path = RUNS, *, sources: dict | None =
         info["source"] = str(src)
         info["tree_sha"] = sph.tree_sha(src)
         info["case_dir"] = str(prep.case_dir)  # PART files kept there (build/, ignored): re-readable
+    elif spec.side == "pysph":
+        from . import pysph_side
+
+        why = pysph_side.supports(case)
+        if why:
+            raise PeerUnavailable(why)
+        case_dir = BUILD / "pysph" / case.name / spec.wall
+        timing = pysph_side.run_app(case, spec.wall, case_dir, log=log)
+        rows, info = pysph_side.read_series(case, case_dir)
+        info.update(timing)
+        info["status"] = "ok" if timing["returncode"] == 0 and rows[-1]["t"] >= case.until - 1e-9 else "failed"
+        info["steps"] = rows[-1]["step"]
+        info["t"] = rows[-1]["t"]
+        info["n_threads"] = 1
+        info["commit"] = f"pysph {timing['version']}"
+        info["case_dir"] = str(case_dir)  # its output kept there (build/, ignored): re-readable
     else:
         raise ValueError(f"side {spec.side!r}: known sides are {', '.join(SIDES)}")
     series.write(out / "series.csv", rows)

@@ -53,7 +53,7 @@ def main_args(args, argv_text: str = "") -> Path:
     if not args.report_only:
         os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
         for case in cases:
-            for spec in specs(sides, walls, variants):
+            for spec in specs(sides, walls, variants, case):
                 if spec.side in unavailable:
                     continue
                 try:
@@ -69,6 +69,16 @@ def main_args(args, argv_text: str = "") -> Path:
             sph.find_compiler()
         except PeerUnavailable as e:
             unavailable["sphysics2d"] = str(e)
+    if "pysph" in sides and "pysph" not in unavailable:
+        from . import pysph_side
+
+        try:  # said in the report even when only the report is written
+            pysph_side.find_pysph()
+        except PeerUnavailable as e:
+            unavailable["pysph"] = str(e)
+        skipped = [pysph_side.supports(c) for c in cases if pysph_side.supports(c)]
+        if skipped:
+            print("; ".join(skipped), file=sys.stderr)
     from . import dualsphysics, report
 
     unavailable["dualsphysics"] = dualsphysics.status(args.dualsphysics_src)

@@ -23,7 +23,9 @@ from dataclasses import asdict, dataclass, field
 
 G = 9.81  # SPHysics' g (SPHYSICSgen_2D.f main program, SPHYSICS_2D.f) and libsph's default
 W0 = 0.05715  # column width a = 2.25 in [m], as sphwall.cases.MM_WIDTH
-WALLS = ("repulsive", "dynamic")
+WALLS = ("repulsive", "dynamic", "adami")
+# the walls each side has: SPHysics' two particle walls, PySPH's schemes (pysph_side.SCHEMES); libsph has all
+SIDE_WALLS = {"sphysics2d": ("repulsive", "dynamic"), "pysph": ("dynamic", "adami")}
 
 # SPHysics' names for its two particle walls (SPHYSICSgen_2D.f: IBC = 1 Monaghan & Kos, 2 Dalrymple & Knio)
 SPHYSICS_IBC = {"repulsive": 1, "dynamic": 2}

@@ -32,11 +32,20 @@ class Variant:
     wall_params: dict = field(default_factory=dict)  # wall -> {parameter: value}
     walls: tuple = WALLS  # the walls it is run with
     removes: tuple = ()
+    # > 0: dt_fixed = this * h / c0, the case's (a step fixed as the peer's, which depends on the case)
+    dt_h_c0: float = 0.0
+    viscosities: tuple = ("artificial", "laminar-sps")  # the cases' viscosities it is run with
+
+    def runs(self, case: PeerCase) -> bool:
+        return case.viscosity in self.viscosities
 
     def key(self, wall: str) -> dict:
         """What the run's result records and must match to count as this variant's run."""
-        return {"name": self.name, "solver": dict(sorted(self.solver.items())),
-                "wall_params": dict(sorted(self.wall_params.get(wall, {}).items()))}
+        key = {"name": self.name, "solver": dict(sorted(self.solver.items())),
+               "wall_params": dict(sorted(self.wall_params.get(wall, {}).items()))}
+        if self.dt_h_c0 > 0:
+            key["dt_h_c0"] = self.dt_h_c0
+        return key
 
 
 # SPHysics' settings (case.Differences): Tait with gamma 7 and B = c0^2 rho0 / 7 (EoS_Tait_2D.f,
@@ -48,7 +57,7 @@ VARIANTS = {v.name: v for v in (
     Variant("tait-xsph", "eos = tait, xsph = 0.5", solver=_AS_SPHYSICS, walls=("repulsive",),
             removes=("equation of state", "XSPH", "initial density")),
     Variant("as-sphysics", "as SPHysics: eos = tait, xsph = 0.5, repulsive receding = true",
-            solver=_AS_SPHYSICS, wall_params={"repulsive": {"receding": True}},
+            solver=_AS_SPHYSICS, wall_params={"repulsive": {"receding": True}}, walls=("repulsive", "dynamic"),
             removes=("equation of state", "XSPH", "initial density", "repulsive receding")),
     # not a setting SPHysics has: its own dt rule (variable_time_step_2D.f) gives 2.28e-5 s at t = 0.0075 s in
     # case sphysics (its DT file), where libsph's cfl 0.2 gives 2.7e-5 s and the receding form's drag, under the
@@ -59,29 +68,39 @@ VARIANTS = {v.name: v for v in (
     Variant("as-sphysics-nofloor", "as SPHysics and dynamic rho_min = none", solver=_AS_SPHYSICS,
             wall_params={"dynamic": {"rho_min": "none"}}, walls=("dynamic",),
             removes=("equation of state", "XSPH", "initial density", "dynamic wall density floor")),
+    # PySPH's settings (pysph_side.py): Tait gamma 7, XSPH eps 0.5 (XSPHCorrection), its predictor-corrector
+    # (PECIntegrator + WCSPHStep: a half step, then the whole step from the start with the mid rates, as
+    # libsph's predictor-corrector), its fixed dt = 0.125 h / c0, no Shepard filter (neither scheme has one);
+    # the adami wall's signed pressure and ghost-velocity continuity are PySPH's already (wall_adami.c)
+    Variant("as-pysph", "as PySPH: eos = tait, xsph = 0.5, predictor-corrector, dt = 0.125 h/c0, no Shepard",
+            solver={"eos": "tait", "tait_gamma": 7.0, "xsph": 0.5, "integrator": "predictor-corrector",
+                    "shepard_every": 0}, dt_h_c0=0.125, walls=("adami", "dynamic"), viscosities=("artificial",)),
 )}
 
 
-def variants_for(wall: str, names=None) -> list[Variant]:
-    """The variants run with `wall` (all known, or those named), in VARIANTS' order."""
+def variants_for(wall: str, names=None, case: PeerCase | None = None) -> list[Variant]:
+    """The variants run with `wall` (all known, or those named), in VARIANTS' order; with a case,
+    only those run with its viscosity."""
     names = list(VARIANTS) if names is None else list(names)
     bad = [n for n in names if n not in VARIANTS]
     if bad:
         raise ValueError(f"libsph variant {', '.join(bad)}: known variants are {', '.join(VARIANTS)}")
-    return [VARIANTS[n] for n in names if wall in VARIANTS[n].walls]
+    return [VARIANTS[n] for n in names if wall in VARIANTS[n].walls and (case is None or VARIANTS[n].runs(case))]
 
 
 def build(case: PeerCase, wall: str, variant: Variant = VARIANTS["defaults"]):
     import sphwall
 
     visc = ({"artificial_alpha": case.alpha} if case.viscosity == "artificial" else {"laminar_nu": case.nu})
-    extra = dict(variant.solver)
+    # the shared settings, then the variant's over them
+    kw = {"sound_speed": case.sound_speed, "h_over_d0": case.h_over_d0, "viscosity": case.viscosity,
+          "shepard_every": case.shepard_every, "diffusion": 0.0, "integrator": "verlet", **visc, **variant.solver}
     if variant.wall_params.get(wall):
-        extra[wall] = dict(variant.wall_params[wall])
-    return sphwall.martin_moyce(n2=case.n2, np=case.particles, wall=wall, sound_speed=case.sound_speed,
-                                h_over_d0=case.h_over_d0, viscosity=case.viscosity, shepard_every=case.shepard_every,
-                                diffusion=0.0, integrator="verlet", until=case.until, tank_length=case.tank_length,
-                                wall_height=case.wall_heights * case.height, **visc, **extra)
+        kw[wall] = dict(variant.wall_params[wall])
+    if variant.dt_h_c0 > 0:
+        kw["dt_fixed"] = variant.dt_h_c0 * case.h_over_d0 * case.d0 / case.sound_speed
+    return sphwall.martin_moyce(n2=case.n2, np=case.particles, wall=wall, until=case.until,
+                                tank_length=case.tank_length, wall_height=case.wall_heights * case.height, **kw)
 
 
 def run(case: PeerCase, wall: str, n_threads: int = 1, variant: Variant = VARIANTS["defaults"]
