@@ -11,15 +11,34 @@
 #                and keeps its last measured figures.
 #                DUALSPHYSICS_SRC (a DualSPHysics tree) is only checked: the
 #                report says what it lacks to run (its GenCase is a binary).
+#                PySPH runs when the `peers` extra is installed in .venv
+#                (`make peers-extra`); without it the report says so and keeps
+#                PySPH's last measured figures.
+#   make peers-extra  install the `peers` extra (pysph 1.0b2: about 10 minutes of compiling)
 #   make peers-clean  remove the peers' runs and builds: the next `make peers` redoes all
 
-.PHONY: peers peers-clean
+PEERS_STAMP := $(VENV)/.sphwall-peers
+
+.PHONY: peers peers-extra peers-clean
+
+# pysph's build requirements first (its pyproject.toml's), as the install below builds without
+# isolation (the package's own extension is built that way: mk/python.mk)
+$(PEERS_STAMP): pyproject.toml | $(PY_STAMP)
+	$(VPY) -m pip install --quiet Beaker "Cython>=0.20" "compyle>=0.8" cyarray mako pytools "numpy>=2.0,<3"
+	$(VPY) -m pip install --quiet --no-build-isolation -e ".[test,report,peers]"
+	touch $@
+
+peers-extra: $(PEERS_STAMP)
 
 # the report extra: report.mk's stamp, named here as that file is read after this one
 peers: setup $(VENV)/.sphwall-report
 	@if [ -z "$(SPHYSICS2D_SRC)" ]; then \
 	  echo "make peers: SPHYSICS2D_SRC is not set, so SPHysics 2D is not run (set it to a checkout of"; \
 	  echo "  https://github.com/slitvinov/sphysics2d); libsph runs, the report keeps SPHysics' last figures"; \
+	fi
+	@if ! $(VPY) -c "import pysph" 2>/dev/null; then \
+	  echo "make peers: pysph is not installed in $(VENV), so PySPH is not run (make peers-extra installs it);"; \
+	  echo "  the report keeps PySPH's last figures"; \
 	fi
 	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments peers $(if $(SPHYSICS2D_SRC),--sphysics2d-src "$(SPHYSICS2D_SRC)") \
 	  $(if $(DUALSPHYSICS_SRC),--dualsphysics-src "$(DUALSPHYSICS_SRC)")

@@ -275,3 +275,45 @@ def read_series(case: PeerCase, folder: Path) -> tuple[list[dict], dict]:
     info = {"fluid": n_fluid, "wall_particles": int(sx.size), "h": s["h"], "c0": s["c0"], "B": B, "dt": s["dt"],
             "scheme": s["scheme"], "box": box.__dict__, "settings": s}
     return rows, info
+
+
+# ----------------------------------------------------------------------------
+# for the report
+
+SUMMARY = (f"PySPH {VERSION} (the `peers` extra), through experiments/peers/pysph_app.py, one thread (no OpenMP), "
+           "on libsph's own particles (libsph's variant `as-pysph` builds them: the same fluid, hydrostatic Tait "
+           "density, the same wall particles as libsph's wall method). Its output (column_<count>.npz, at the "
+           "series' instants) is read into the same series as every side (experiments/peers/series.py); its "
+           "compressive energy is Tait's with B = c0^2 rho0 / 7 (TaitEOS). Wall time includes PySPH's setup, "
+           "which turns the equations into Cython and compiles them (about 20 s, once per run); `stepping` is "
+           "PySPH's own 'Run took' (its solver loop, with its output).")
+
+
+def describe(s: dict) -> str:
+    """settings() in words."""
+    wall = ("SolidWallPressureBC + SetWallVelocity + ContinuitySolid, no SolidWallNoSlipBC (nu = 0)"
+            if s["scheme"] == "AdamiHuAdamsScheme" else
+            "solid with ContinuityEquation and Tait, hg_correction = " + str(s["hg_correction"]))
+    return (f"{s['kernel']}, Tait gamma {s['gamma']:g}, c0 = {s['c0']:.4g} m/s, h = {s['h'] / s['d0']:.4f} d0, "
+            f"artificial alpha = {s['alpha']:g} (beta 0), XSPH eps = {s['xsph_eps']:g}, {s['integrator']}, "
+            f"fixed dt = {DT_H_C0:g} h/c0 = {s['dt']:.4g} s, no Shepard filter; {wall}")
+
+
+# (item, PySPH 1.0b2, libsph as-pysph): what the variant cannot take over
+DIFFERENCES = (
+    ("adami: pressure gradient",
+     "-(1/m_i) sum (V_i^2 + V_j^2) p_ij grad W, p_ij = (rho_j p_i + rho_i p_j)/(rho_i + rho_j), 1/V = sum_j W_ij "
+     "over fluid and wall (transport_velocity.py MomentumEquationPressureGradient, VolumeSummation; Adami et al. "
+     "2013 Eq. 8)", "-sum m_j (P_i/rho_i^2 + P_j/rho_j^2) grad W (libsph's Eq. 8, wall_adami.c)"),
+    ("adami: continuity", "rho_i sum (m_j/rho_j) v_ij . grad W, with the ghost velocity at the wall "
+     "(ContinuityEquation, ContinuitySolid of transport_velocity.py)",
+     "sum m_j v_ij . grad W, with the ghost velocity at the wall (Eq. 9)"),
+    ("adami: wall density from its pressure",
+     "rho0 (p_w/B + 1), linear (SolidWallPressureBC.post_loop; its docstring's Eq. 28 has the power 1/gamma, "
+     "the code has none)", "the Tait inverse rho0 (p_w/B + 1)^(1/7) (sph_eos_density)"),
+    ("adami: viscosity at the wall",
+     "artificial viscosity with the wall particles' own velocity (0); the ghost velocity enters continuity only "
+     "(SolidWallNoSlipBC is added for nu > 0 only)", "the ghost velocity 2 v_wall - v~ (slip = noslip, Eq. 23)"),
+    ("dynamic: sound speed in the artificial viscosity",
+     "the pair's mean of c_i = c0 (rho_i/rho0)^3 (wc/basic.py MomentumEquation, TaitEOS's cs)", "c0"),
+)

@@ -22,14 +22,15 @@ import numpy as np
 
 from .. import folder_runs
 from . import RUNS, Spec, folder, load, same_run, series, specs
-from .case import WALLS, Differences, PeerCase
+from .case import SIDE_WALLS, WALLS, Differences, PeerCase
 from .libsph_side import VARIANTS
 
 OUT = folder_runs.ROOT / "reports" / "fidelity"
 LABELS = {"sphysics2d": "SPHysics 2D", "libsph": "libsph", "dualsphysics": "DualSPHysics", "pysph": "PySPH"}
-COLOURS = {"sphysics2d": "black", "libsph": "tab:red"}
+COLOURS = {"sphysics2d": "black", "pysph": "tab:brown", "libsph": "tab:red"}
 VARIANT_COLOURS = {"defaults": "tab:red", "tait-xsph": "tab:orange", "as-sphysics": "tab:green",
-                   "as-sphysics-nofloor": "tab:purple", "as-sphysics-cfl0.17": "tab:cyan"}
+                   "as-sphysics-nofloor": "tab:purple", "as-sphysics-cfl0.17": "tab:cyan", "as-pysph": "tab:olive"}
+ALL_SIDES = ("sphysics2d", "pysph", "libsph")
 
 
 def _label(spec: Spec) -> str:
@@ -97,8 +98,9 @@ def summary(case: PeerCase, got: dict, variants=None) -> list[dict]:
     refs = reference_front()
     rows = []
     for wall in WALLS:
-        theirs = got.get(Spec("sphysics2d", wall).name)
-        for spec in specs(("sphysics2d", "libsph"), (wall,), variants):
+        theirs = got.get(Spec("sphysics2d", wall).name) if wall in SIDE_WALLS["sphysics2d"] else None
+        pysph = got.get(Spec("pysph", wall).name) if wall in SIDE_WALLS["pysph"] else None
+        for spec in specs(ALL_SIDES, (wall,), variants):
             side = spec.side
             g = got.get(spec.name)
             if g is None:
@@ -107,7 +109,7 @@ def summary(case: PeerCase, got: dict, variants=None) -> list[dict]:
             rms_t2, n_t2 = series.rms_against_points(s, refs[0][2], refs[0][3])
             rise, last = series.energy_drift(s)
             row = {"wall": wall, "side": side, "variant": spec.variant, "label": _label(spec),
-                   "stopped": _stopped(r, case), "e_wall_max": (None if side == "sphysics2d"  # not in SPHysics' output
+                   "stopped": _stopped(r, case), "e_wall_max": (None if side != "libsph"  # not in the peers' output
                                   else float(np.max(np.abs(s["wall"]))) / abs(s["total"][0]) * 100),
                    "status": r["status"], "steps": r["steps"], "t_end": s["t"][-1],
                    "Z1": series.at_T(s, 1.0), "Z_end": s["Z"][-1], "rms_t2": rms_t2, "n_t2": n_t2,
@@ -127,6 +129,9 @@ def summary(case: PeerCase, got: dict, variants=None) -> list[dict]:
                 row["rms_H_vs_sphysics"] = series.rms_between(s, theirs["series"], "H_off3", case.until)
                 row["rms_Hwall_vs_sphysics"] = series.rms_between(s, theirs["series"], "H_wall", case.until)
                 row["rms_gap_vs_sphysics"] = series.rms_between(s, theirs["series"], "gap_up", case.until)
+            if side == "libsph" and pysph is not None:
+                row["rms_vs_pysph"] = series.rms_between(s, pysph["series"], "Z", case.until)
+                row["rms_H_vs_pysph"] = series.rms_between(s, pysph["series"], "H_off3", case.until)
             rows.append(row)
     return rows
 
@@ -145,7 +150,7 @@ def figures(case: PeerCase, got: dict, out: Path, variants=None) -> None:
         for k, (sid, label, T, Z) in enumerate(refs):
             keep = T <= T_end
             az.plot(T[keep], Z[keep], "os"[k % 2], mfc="none", color="tab:blue", label=label)
-        for spec in specs(("sphysics2d", "libsph"), (wall,), variants):
+        for spec in specs(ALL_SIDES, (wall,), variants):
             g = got.get(spec.name)
             if g is None:
                 continue
@@ -159,9 +164,11 @@ def figures(case: PeerCase, got: dict, out: Path, variants=None) -> None:
         az.set_title(f"{wall} wall")
         az.set_ylabel("front Z = x / W0")
         ah.set_ylabel("height H / H0 at the upstream wall")
-        ah.legend(fontsize=7)
+        if ah.get_legend_handles_labels()[0]:
+            ah.legend(fontsize=7)
         ah.set_xlabel("T = sqrt(n2) t sqrt(g / W0)")
-        az.legend(fontsize=8)
+        if az.get_legend_handles_labels()[0]:
+            az.legend(fontsize=8)
         az.grid(alpha=0.3)
         ah.grid(alpha=0.3)
     fig.tight_layout()
@@ -174,7 +181,7 @@ def figures(case: PeerCase, got: dict, out: Path, variants=None) -> None:
     fig, axes = plt.subplots(1, len(WALLS), figsize=(5.5 * len(WALLS), 3.8), squeeze=False)
     for j, wall in enumerate(WALLS):
         ax = axes[0][j]
-        for spec in specs(("sphysics2d", "libsph"), (wall,), variants):
+        for spec in specs(ALL_SIDES, (wall,), variants):
             g = got.get(spec.name)
             if g is None:
                 continue
@@ -184,13 +191,34 @@ def figures(case: PeerCase, got: dict, out: Path, variants=None) -> None:
         ax.set_xlabel("T")
         ax.set_ylabel("total energy change [% of E0] (libsph: with the wall's potential)")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out / f"energy_{case.name}.png", dpi=110)
     plt.close(fig)
 
 
-def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, sides=("sphysics2d", "libsph"),
+def pysph_section(cases) -> list[str]:
+    """PySPH's schemes and settings, and where libsph's `as-pysph` still differs from them."""
+    from . import pysph_side
+
+    L = ["## PySPH", "", pysph_side.SUMMARY, "", "| wall | PySPH scheme | settings |", "|---|---|---|"]
+    for case in cases:
+        if pysph_side.supports(case):
+            continue
+        for wall in pysph_side.WALLS:
+            st = pysph_side.settings(case, wall)
+            L.append(f"| {wall} | `{st['scheme']}` | case {case.name}: {pysph_side.describe(st)} |")
+    skipped = [pysph_side.supports(c) for c in cases if pysph_side.supports(c)]
+    if skipped:
+        L += ["", "Not run with PySPH: " + "; ".join(w[len(pysph_side.NAME) + 2:] for w in skipped) + "."]
+    L += ["", "Where libsph `as-pysph` and PySPH still differ:", "", "| item | PySPH 1.0b2 | libsph (as-pysph) |",
+          "|---|---|---|"]
+    L += [f"| {item} | {theirs} | {ours} |" for item, theirs, ours in pysph_side.DIFFERENCES]
+    return L + [""]
+
+
+def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, sides=ALL_SIDES,
                  variants=None, unavailable: dict[str, str] | None = None, command: str = "") -> Path:
     out.mkdir(parents=True, exist_ok=True)
     unavailable = unavailable or {}
@@ -247,6 +275,7 @@ def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, s
         gone = ", ".join(f"`{v.name}`" for v in shown if item in v.removes) or "none: differs in every variant"
         L.append(f"| {item} | {theirs} | {ours} | {gone} |")
     L += [""]
+    L += pysph_section(cases)
     if unavailable:
         L += ["## Not run this time", ""]
         for side, why in unavailable.items():
@@ -259,14 +288,21 @@ def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, s
                 if kept else " No earlier figures of it are kept."))
         L.append("")
     for case, rows in per_case:
-        L += [f"## Case `{case.name}`", "", "Both sides: " + case.settings() + ".", "",
+        from .pysph_side import supports
+
+        with_pysph = not supports(case)
+        L += [f"## Case `{case.name}`", "", ("SPHysics and libsph (but its `as-pysph` variant): " if with_pysph
+                                             else "Both sides: ") + case.settings() + "." + (
+              " PySPH and libsph `as-pysph`: the settings of [PySPH's section](#pysph) (the same c0, h, alpha, "
+              "kernel)." if with_pysph else ""), "",
               "| wall | code | status | steps | t end [s] | Z(T=1) | RMS ΔZ vs LS-PINN T2 (pts) "
-              "| RMS Z_libsph − Z_SPHysics | RMS ΔH_off3 / ΔH_wall vs SPHysics | gap at 0.08 s, mean / max [d0] "
+              "| RMS Z − Z_SPHysics | RMS ΔH_off3 / ΔH_wall vs SPHysics | RMS Z_libsph − Z_PySPH / ΔH_off3 "
+              "| gap at 0.08 s, mean / max [d0] "
               "| RMS Δgap vs SPHysics [d0] | lost box / line (first, s) | energy: max rise / end [%] (libsph repulsive: "
               "also without the wall's potential, as SPHysics') "
               "| wall potential, largest [% of E0] "
               "| wall / CPU time [s] (threads) | run date, code |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             lost = f"{r['lost_box']} / {r['lost_line']}"
             if r["lost_box"] or r["lost_line"]:
@@ -286,10 +322,11 @@ def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, s
             L.append(f"| {r['wall']} | {r['label']} | {status} | {r['steps']} | {r['t_end']:.4f} | "
                      f"{_fmt(r['Z1'])} | {_fmt(r['rms_t2'])} ({r['n_t2']}) | {_fmt(r.get('rms_vs_sphysics'))}{upto} | "
                      f"{_fmt(r.get('rms_H_vs_sphysics'))} / {_fmt(r.get('rms_Hwall_vs_sphysics'))} | "
+                     f"{_fmt(r.get('rms_vs_pysph'))} / {_fmt(r.get('rms_H_vs_pysph'))} | "
                      f"{_fmt(r['gap_008'], '.2f')} / {_fmt(r['gap_max_008'], '.2f')} | "
                      f"{_fmt(r.get('rms_gap_vs_sphysics'), '.2f')} | {lost} | {energy} | {_fmt(r['e_wall_max'], '.2f')} | {wall} | {r['date']}, {code} |")
         if not rows:
-            L.append("| (no finished runs) |" + " |" * 15)
+            L.append("| (no finished runs) |" + " |" * 16)
         L += ["", f"![fronts and heights, case {case.name}](fronts_{case.name}.png)", "",
               f"![energy, case {case.name}](energy_{case.name}.png)", ""]
     L += ["RMS ΔZ vs LS-PINN T2: against the 15-point n2 = 2 front of experiments/reference.py "

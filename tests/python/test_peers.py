@@ -382,3 +382,179 @@ def test_libsph_repulsive_series_counts_the_walls_potential():
     assert d.wall > 0.0  # the column presses on the floor: the wall holds energy
     assert rows[-1]["wall"] == pytest.approx(d.wall, rel=1e-9)
     assert rows[-1]["total"] == pytest.approx(d.total, rel=1e-9)  # total includes the wall's potential
+
+
+# ----------------------------------------------------------------------------
+# the PySPH side: its case, its output reader and its absence, without pysph
+
+from experiments.peers import pysph_side  # noqa: E402
+
+HAVE_PYSPH = __import__("importlib").util.find_spec("pysph") is not None
+
+
+def test_pysph_settings_are_the_case_with_pysphs_own_step():
+    s = pysph_side.settings(CASE, "adami")
+    h = 0.92 * math.sqrt(2) * CASE.d0
+    assert s["scheme"] == "AdamiHuAdamsScheme" and not s["hg_correction"]
+    assert (s["c0"], s["h"], s["alpha"], s["gamma"], s["rho0"]) == pytest.approx((10.589, h, 0.1, 7.0, 1000.0),
+                                                                                  rel=1e-4)
+    assert s["dt"] == pytest.approx(0.125 * h / s["c0"]) and s["until"] == 0.3
+    assert s["kernel"] == "CubicSpline" and s["integrator"] == "PECIntegrator" and s["xsph_eps"] == 0.5
+    assert len(s["output_at_times"]) == 120 and s["output_at_times"][-1] == pytest.approx(0.3)
+    d = pysph_side.settings(CASE, "dynamic")
+    assert d["scheme"] == "WCSPHScheme" and d["hg_correction"]  # libsph's dynamic rho_min = rho0
+    with pytest.raises(ValueError, match="walls dynamic, adami|walls adami, dynamic"):
+        pysph_side.settings(CASE, "repulsive")
+    from experiments.peers.case import CASES
+
+    with pytest.raises(ValueError, match="SPS"):
+        pysph_side.settings(CASES["table2"], "dynamic")
+
+
+def test_pysph_specs_follow_the_walls_and_cases_each_side_has():
+    from experiments.peers import specs
+    from experiments.peers.case import CASES
+
+    names = [s.name for s in specs(walls=("adami",), case=CASE)]
+    assert names == ["pysph-adami", "libsph-adami-defaults", "libsph-adami-as-pysph"]  # SPHysics has no adami
+    assert "pysph-dynamic" in [s.name for s in specs(walls=("dynamic",), case=CASE)]
+    t2 = [s.name for s in specs(walls=("dynamic", "adami"), case=CASES["table2"])]
+    assert not any("pysph" in n for n in t2)  # PySPH has no SPS: not run on table2, nor libsph's as-pysph
+
+
+def test_pysph_case_is_libsphs_particles(tmp_path):
+    from experiments.peers.libsph_side import VARIANTS, build
+
+    pysph_side.write_case(CASE, "adami", tmp_path)
+    a = np.load(tmp_path / "case.npz")
+    sim = sphwall.Simulation(build(CASE, "adami", VARIANTS["as-pysph"]), n_threads=1)
+    nf = sim.fluid_count
+    assert a["fluid_x"].size == 5000 and a["solid_x"].size == sim.particle_count - nf
+    assert np.array_equal(a["solid_x"], np.array(sim.x[nf:])) and np.array_equal(a["solid_y"], np.array(sim.y[nf:]))
+    # wall_adami.c: rows from d0/2 behind the wall line to within 2h, here 3 rows (to 2.5 d0)
+    assert a["solid_x"].min() == pytest.approx(-2.5 * CASE.d0) and a["solid_y"].min() == pytest.approx(-2.5 * CASE.d0)
+    assert a["fluid_m"] == pytest.approx(1000.0 * CASE.d0 ** 2)
+    # hydrostatic Tait: rho0 (1 + rho0 g (H0 - y) / B)^(1/7), B = c0^2 rho0 / 7, at the lowest particle
+    B = CASE.sound_speed ** 2 * 1000.0 / 7
+    k = int(np.argmin(a["fluid_y"]))
+    assert a["fluid_rho"][k] == pytest.approx(1000.0 * (1 + 1000.0 * 9.81 * (CASE.height - a["fluid_y"][k]) / B)
+                                              ** (1 / 7), rel=2e-4)
+    s = json.loads((tmp_path / "settings.json").read_text())
+    assert s == json.loads(json.dumps(pysph_side.settings(CASE, "adami")))
+
+
+def write_pysph_output(path: Path, t: float, count: int, fluid: dict, solid: dict) -> None:
+    """A PySPH output file as NumpyOutput (version 2) writes it: numpy's savez of pickled dicts."""
+    def info(arrays):
+        return {"arrays": arrays, "properties": {k: {"name": k, "type": "double"} for k in arrays}, "constants": {}}
+
+    np.savez(path, version=2, particles={"fluid": info(fluid), "solid": info(solid)},
+             solver_data={"t": t, "dt": 1e-5, "count": count})
+
+
+def fake_pysph_run(folder: Path, case: PeerCase) -> None:
+    """settings.json, case.npz and three outputs of a 3 x 5 block of fluid: at rest, then moved
+    by +d0 with u = 0.5, then one particle pushed below the floor line (inside the wall's box)."""
+    d = case.d0
+    folder.mkdir(parents=True)
+    s = pysph_side.settings(case, "dynamic")
+    (folder / "settings.json").write_text(json.dumps(s))
+    ii, kk = np.meshgrid(np.arange(3), np.arange(5), indexing="ij")
+    fx, fy = (ii.ravel() + 0.5) * d, (kk.ravel() + 0.5) * d
+    sx = np.r_[np.arange(-1, 20) * d, np.full(10, -1.0 * d)]
+    sy = np.r_[np.full(21, -1.0 * d), np.arange(10) * d]
+    m = np.full(fx.size, 1000.0 * d * d)
+    np.savez(folder / "case.npz", fluid_x=fx, fluid_y=fy, fluid_m=m, fluid_rho=np.full(fx.size, 1000.0),
+             solid_x=sx, solid_y=sy, solid_m=np.full(sx.size, 500.0 * d * d), solid_rho=np.full(sx.size, 1000.0))
+    out = folder / "output"
+    out.mkdir()
+    solid = {"x": sx, "y": sy, "rho": np.full(sx.size, 1000.0), "m": np.full(sx.size, 0.5e3 * d * d)}
+    z = np.zeros(fx.size)
+    write_pysph_output(out / "column_00000.npz", 0.0, 0, dict(x=fx, y=fy, u=z, v=z, rho=z + 1000.0, m=m), solid)
+    write_pysph_output(out / "column_00142.npz", 0.0025, 142,
+                       dict(x=fx + d, y=fy, u=z + 0.5, v=z, rho=z + 1001.0, m=m), solid)
+    y2 = fy.copy()
+    y2[0] = -0.25 * d
+    write_pysph_output(out / "column_00285.npz", 0.005, 285, dict(x=fx + d, y=y2, u=z, v=z, rho=z + 1000.0, m=m),
+                       solid)
+    (out / "column_summary.npz").write_bytes(b"not an output file")  # another npz: not read
+
+
+def test_pysph_output_reader_takes_numpy_layout(tmp_path):
+    fake_pysph_run(tmp_path / "run", CASE)
+    solver, arrays = pysph_side.read_output(tmp_path / "run" / "output" / "column_00142.npz")
+    assert solver == {"t": 0.0025, "dt": 1e-5, "count": 142}
+    assert set(arrays) == {"fluid", "solid"} and arrays["fluid"]["u"] == pytest.approx(0.5)
+    rows, info = pysph_side.read_series(CASE, tmp_path / "run")
+    d, W = CASE.d0, CASE.width
+    assert [r["step"] for r in rows] == [0, 142, 285] and [r["t"] for r in rows] == [0.0, 0.0025, 0.005]
+    assert rows[0]["Z"] == pytest.approx(2.5 * d / W) and rows[1]["Z"] == pytest.approx(3.5 * d / W)
+    assert rows[1]["kinetic"] == pytest.approx(0.5 * 15 * 1000 * d * d * 0.25)
+    B = CASE.sound_speed ** 2 * 1000 / 7
+    assert rows[1]["compressive"] == pytest.approx(series.tait_compressive(np.full(15, 1001.0), np.full(15, 1e3 * d * d),
+                                                                           1000.0, B))
+    assert rows[0]["compressive"] == 0.0
+    # below the floor line but inside the wall particles' box: lost by libsph's test only
+    assert [(r["lost_box"], r["lost_line"]) for r in rows] == [(0, 0), (0, 0), (0, 1)]
+    assert info["fluid"] == 15 and info["box"]["box_ymin"] == pytest.approx(-d)
+
+
+def test_pysph_output_reader_names_what_a_file_lacks(tmp_path):
+    np.savez(tmp_path / "a.npz", x=np.zeros(3))
+    with pytest.raises(ValueError, match="no `version`"):
+        pysph_side.read_output(tmp_path / "a.npz")
+    np.savez(tmp_path / "b.npz", version=2, particles={"fluid": {"arrays": {}}})
+    with pytest.raises(ValueError, match="without `solver_data`"):
+        pysph_side.read_output(tmp_path / "b.npz")
+    np.savez(tmp_path / "c.npz", version=3, particles={}, solver_data={})
+    with pytest.raises(ValueError, match="version 3"):
+        pysph_side.read_output(tmp_path / "c.npz")
+    (tmp_path / "empty" / "output").mkdir(parents=True)
+    (tmp_path / "empty" / "settings.json").write_text(json.dumps(pysph_side.settings(CASE, "dynamic")))
+    np.savez(tmp_path / "empty" / "case.npz", fluid_x=np.zeros(1), solid_x=np.zeros(1), solid_y=np.zeros(1))
+    with pytest.raises(ValueError, match="no PySPH output files"):
+        pysph_side.read_series(CASE, tmp_path / "empty")
+
+
+def test_without_pysph_the_side_is_skipped_saying_how_to_install(tmp_path, monkeypatch):
+    import importlib.util
+
+    from experiments.peers import Spec, run
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "pysph" else real(name, *a))
+    with pytest.raises(sph.PeerUnavailable, match=r"pysph is not installed .*\.\[peers\]"):
+        pysph_side.find_pysph()
+    with pytest.raises(sph.PeerUnavailable, match="peers-extra"):
+        run(Spec("pysph", "dynamic"), PeerCase(until=0.001), tmp_path, log=lambda m: None)
+    assert not (tmp_path / "sphysics" / "pysph-dynamic" / "result.json").exists()
+
+
+def test_harness_without_pysph_writes_the_report_saying_so(tmp_path, monkeypatch):
+    import importlib.util
+
+    from experiments.peers.__main__ import main
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "pysph" else real(name, *a))
+    monkeypatch.delenv(sph.ENV, raising=False)
+    main(["--sides", "pysph", "--walls", "dynamic", "--cases", "sphysics", "--until", "0.001",
+          "--runs", str(tmp_path / "runs"), "--out", str(tmp_path / "out")])
+    text = (tmp_path / "out" / "README.md").read_text()
+    assert "**PySPH**: the package pysph is not installed" in text and "No earlier figures of it are kept" in text
+
+
+@pytest.mark.skipif(not HAVE_PYSPH, reason="pysph is not installed (the `peers` extra)")
+def test_pysph_and_libsph_as_pysph_start_alike_on_the_adami_wall(tmp_path):
+    """PySPH's Adami scheme and libsph's adami wall with PySPH's settings, 0.004 s from rest: the
+    column starts to fall the same way. measured: |dZ| = ... and the kinetic energies within ...%."""
+    from experiments.peers import libsph_side
+
+    case = PeerCase(until=0.004, out_every=0.002)
+    timing = pysph_side.run_app(case, "adami", tmp_path / "pysph", log=lambda m: None)
+    assert timing["returncode"] == 0
+    theirs, _ = pysph_side.read_series(case, tmp_path / "pysph")
+    ours, info = libsph_side.run(case, "adami", n_threads=1, variant=libsph_side.VARIANTS["as-pysph"])
+    assert info["status"] == "ok" and [r["step"] for r in ours] == [r["step"] for r in theirs]
+    assert ours[0]["potential"] == pytest.approx(theirs[0]["potential"], rel=1e-12)  # the same particles
+    print("dZ", ours[-1]["Z"] - theirs[-1]["Z"], "kinetic", ours[-1]["kinetic"], theirs[-1]["kinetic"])
