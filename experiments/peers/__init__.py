@@ -1,14 +1,15 @@
 """The reference codes run side by side with libsph on one case (issue 14, items 2 and 3).
 
 `python -m experiments peers` (or `python -m experiments.peers`, `make peers`)
-runs each side on each particle wall of each case of case.py, one run at a
+runs each side (SPHysics 2D, PySPH, libsph) on each wall it has (case.SIDE_WALLS;
+libsph has all) of each case of case.py, one run at a
 time on one thread, into experiments/runs/peers/<case>/<side>-<wall>/ (libsph:
 one run per variant of libsph_side.VARIANTS, <case>/libsph-<wall>-<variant>/,
 its settings recorded in result.json's `variant`; series.csv, then
 result.json: a folder with result.json is finished and is not run again), and
 then writes reports/fidelity/ (report.py). A side that cannot be built or run
-here (no source tree given, no compiler, a failed build) is reported with the
-reason, and the report keeps its last measured figures.
+here (no source tree given, no compiler, a failed build, pysph not installed)
+is reported with the reason, and the report keeps its last measured figures.
 """
 from __future__ import annotations
 

@@ -546,8 +546,8 @@ def test_harness_without_pysph_writes_the_report_saying_so(tmp_path, monkeypatch
 
 @pytest.mark.skipif(not HAVE_PYSPH, reason="pysph is not installed (the `peers` extra)")
 def test_pysph_and_libsph_as_pysph_start_alike_on_the_adami_wall(tmp_path):
-    """PySPH's Adami scheme and libsph's adami wall with PySPH's settings, 0.004 s from rest: the
-    column starts to fall the same way. measured: |dZ| = ... and the kinetic energies within ...%."""
+    """PySPH's Adami scheme and libsph's adami wall with PySPH's settings, 0.004 s from rest, on the
+    same particles with the same fixed step: the column starts to fall the same way."""
     from experiments.peers import libsph_side
 
     case = PeerCase(until=0.004, out_every=0.002)
@@ -557,4 +557,8 @@ def test_pysph_and_libsph_as_pysph_start_alike_on_the_adami_wall(tmp_path):
     ours, info = libsph_side.run(case, "adami", n_threads=1, variant=libsph_side.VARIANTS["as-pysph"])
     assert info["status"] == "ok" and [r["step"] for r in ours] == [r["step"] for r in theirs]
     assert ours[0]["potential"] == pytest.approx(theirs[0]["potential"], rel=1e-12)  # the same particles
-    print("dZ", ours[-1]["Z"] - theirs[-1]["Z"], "kinetic", ours[-1]["kinetic"], theirs[-1]["kinetic"])
+    # measured: Z 0.99876 against 0.99902 (dZ = -2.6e-4 W0, the front moved 0.009 W0 from 0.99); bound 1e-3
+    assert abs(ours[-1]["Z"] - theirs[-1]["Z"]) < 1e-3
+    # measured: kinetic energy 0.009878 against 0.010170 J/m (-2.9 %: the schemes' pressure gradient and
+    # wall density differ, pysph_side.DIFFERENCES); bound 6 %
+    assert ours[-1]["kinetic"] == pytest.approx(theirs[-1]["kinetic"], rel=0.06)
