@@ -75,6 +75,12 @@ VARIANTS = {v.name: v for v in (
     Variant("as-pysph", "as PySPH: eos = tait, xsph = 0.5, predictor-corrector, dt = 0.125 h/c0, no Shepard",
             solver={"eos": "tait", "tait_gamma": 7.0, "xsph": 0.5, "integrator": "predictor-corrector",
                     "shepard_every": 0}, dt_h_c0=0.125, walls=("adami", "dynamic"), viscosities=("artificial",)),
+    # not PySPH's: the wall pressure floored at 0, to see whether the signed pressure is what pulls the film
+    # draining down the upstream wall through its line (as-pysph stops there at 0.28 s, PySPH lets it through)
+    Variant("as-pysph-nonnegative", "as PySPH, with the adami wall's pressure floored at 0",
+            solver={"eos": "tait", "tait_gamma": 7.0, "xsph": 0.5, "integrator": "predictor-corrector",
+                    "shepard_every": 0}, wall_params={"adami": {"wall_pressure": "nonnegative"}}, dt_h_c0=0.125,
+            walls=("adami",), viscosities=("artificial",)),
 )}
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shutil
 from pathlib import Path
 
@@ -29,7 +30,8 @@ OUT = folder_runs.ROOT / "reports" / "fidelity"
 LABELS = {"sphysics2d": "SPHysics 2D", "libsph": "libsph", "dualsphysics": "DualSPHysics", "pysph": "PySPH"}
 COLOURS = {"sphysics2d": "black", "pysph": "tab:brown", "libsph": "tab:red"}
 VARIANT_COLOURS = {"defaults": "tab:red", "tait-xsph": "tab:orange", "as-sphysics": "tab:green",
-                   "as-sphysics-nofloor": "tab:purple", "as-sphysics-cfl0.17": "tab:cyan", "as-pysph": "tab:olive"}
+                   "as-sphysics-nofloor": "tab:purple", "as-sphysics-cfl0.17": "tab:cyan", "as-pysph": "tab:olive",
+                   "as-pysph-nonnegative": "tab:pink"}
 ALL_SIDES = ("sphysics2d", "pysph", "libsph")
 
 
@@ -313,7 +315,8 @@ def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, s
             wall += f" ({r['threads']})"
             status = r["status"] + (f": {r['stopped']}" if r["stopped"] else (f": {r['message']}" if r["message"]
                                                                                else ""))
-            code = str(r["code"])[:10] + (" (kept)" if r["kept"] else "")
+            code = str(r["code"])
+            code = (code[:10] if re.fullmatch(r"[0-9a-f]{11,}", code) else code) + (" (kept)" if r["kept"] else "")
             energy = f"{r['e_rise']:+.2f} / {r['e_last']:+.2f}"
             # a stopped run's comparisons cover its time only: said where they are shown
             upto = f" (to {r['t_end']:.4f} s)" if r["status"] != "ok" and r.get("rms_vs_sphysics") is not None else ""

@@ -562,3 +562,18 @@ def test_pysph_and_libsph_as_pysph_start_alike_on_the_adami_wall(tmp_path):
     # measured: kinetic energy 0.009878 against 0.010170 J/m (-2.9 %: the schemes' pressure gradient and
     # wall density differ, pysph_side.DIFFERENCES); bound 6 %
     assert ours[-1]["kinetic"] == pytest.approx(theirs[-1]["kinetic"], rel=0.06)
+    # the floor's push on the two bottom rows, away from the upstream wall and the front (5 to 40 d0):
+    # their mean vertical velocity, which Eq. 27's hydrostatic term sets. measured: 1.6507e-3 against
+    # 1.6583e-3 m/s (-0.46 %; without the hydrostatic term in wall_adami.c, 1.7011e-3: +2.6 %); bound 1.5 %
+    sim = sphwall.Simulation(libsph_side.build(case, "adami", libsph_side.VARIANTS["as-pysph"]), n_threads=1)
+    sim.advance(case.until)
+    nf = sim.fluid_count
+    x, y, vy = (np.array(a[:nf]) for a in (sim.x, sim.y, sim.vy))
+    _, arrays = pysph_side.read_output(pysph_side.output_files(tmp_path / "pysph" / "output")[-1])
+    f = arrays["fluid"]
+
+    def floor_push(x, y, v):
+        band = (y < 2 * case.d0) & (x > 5 * case.d0) & (x < 40 * case.d0)
+        return float(np.mean(v[band]))
+
+    assert floor_push(x, y, vy) == pytest.approx(floor_push(f["x"], f["y"], f["v"]), rel=0.015)
