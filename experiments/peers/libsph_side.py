@@ -62,7 +62,7 @@ VARIANTS = {v.name: v for v in (
     # and with SPHysics' own time-step rule (variable_time_step_2D.f, libsph dt_rule = "sphysics")
     Variant("as-sphysics-dt", "as SPHysics, with its time-step rule (dt_rule = sphysics) and repulsive eps_z = wall",
             solver={**_AS_SPHYSICS, "dt_rule": "sphysics"},
-            wall_params={"repulsive": {"receding": True, "eps_z": "wall"}},
+            wall_params={"repulsive": {"receding": True, "eps_z": "wall"}}, walls=("repulsive", "dynamic"),
             removes=("equation of state", "XSPH", "initial density", "repulsive receding", "time step",
                      "repulsive eps(z)")),
     # not a setting SPHysics has: its own dt rule (variable_time_step_2D.f) gives 2.28e-5 s at t = 0.0075 s in
