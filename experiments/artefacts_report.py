@@ -292,11 +292,12 @@ def findings(metrics, per_job) -> list[str]:
     # Penetration
     total = int(metrics["penetrating"].sum())
     failed = [(j, per_job[j]["run"]) for j in per_job if per_job[j]["run"]["status"] == "failed"]
-    txt = (f"- **Penetration.** {total} fluid particles behind a wall in the {len(metrics)} snapshots"
-           + (" (zero, as it must be)" if total == 0 else "") + ".")
+    txt = (f"- **Penetration.** {total} fluid particles behind a wall line in the {len(metrics)} snapshots"
+           + (" (zero)" if total == 0 else " (in play: in front of the wall particles' first row, `solver.loss`)")
+           + ".")
     if failed:
-        txt += " The library stops a run at the first particle that crosses a wall, so a crossing shows as a " \
-               "blow-up: " + "; ".join(f"{mm.VARIANTS[j.variant].label}, n² = {j.n2}: {info['message']}"
+        txt += " The library stops a run at the first particle that crosses a wall (behind its particles' " \
+               "first row, or its line for the non-discrete wall), so a crossing shows as a blow-up: " + "; ".join(f"{mm.VARIANTS[j.variant].label}, n² = {j.n2}: {info['message']}"
                                         for j, info in failed) + "."
     else:
         txt += " No run stopped on a wall crossing (the library's own check, every step)."
