@@ -480,17 +480,89 @@ class Run:
 
 
 @dataclass
+class PressureSensor:
+    """A pressure sensor on a wall: `at` is a point on a wall segment [m]; the
+    pressure is read `inset` [m] from it into the fluid, along that wall's
+    normal (None: h, the smoothing length), by Shepard interpolation of the
+    fluid's pressure (sphwall.probes.shepard). series.csv column p_<name> [Pa]."""
+
+    name: str
+    at: tuple[float, float]
+    inset: float | None = None
+
+
+@dataclass
+class LineProbe:
+    """Velocity at n points evenly spaced from a to b [m] (both ends included;
+    n = 1: at a), Shepard-interpolated from the fluid. series.csv columns
+    u_<name>_<k> and v_<name>_<k> [m/s], k = 0 .. n-1."""
+
+    name: str
+    a: tuple[float, float]
+    b: tuple[float, float]
+    n: int
+
+
+@dataclass
+class SurfaceProbe:
+    """Free-surface height at x [m]: the highest y at which the fluid's kernel
+    sum (colour function) sum_j V_j W(r - r_j) is 0.5 (sphwall.probes.surface_height).
+    series.csv column eta_<name> [m]."""
+
+    name: str
+    x: float
+
+
+_PROBE_KINDS = {"pressure": PressureSensor, "line": LineProbe, "surface": SurfaceProbe}
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_]*$")
+
+
+@dataclass
 class Probes:
-    """Where the front and the column height are read.
+    """Where the front and the column height are read, and the case's sensors.
 
     front: largest fluid x minus origin_x (the upstream wall).
     height: highest fluid y among particles with |x - height_x| <= height_half_width;
     None = origin_x + d0 and d0, i.e. the first two lattice columns at the wall.
+    pressure, line, surface: sensors ([[probes.pressure]], [[probes.line]],
+    [[probes.surface]] in a case file), each a column (or columns) of series.csv;
+    the same for every wall method (they read the fluid particles only).
     """
 
     origin_x: float = 0.0
     height_x: float | None = None
     height_half_width: float | None = None
+    pressure: tuple[PressureSensor, ...] = ()
+    line: tuple[LineProbe, ...] = ()
+    surface: tuple[SurfaceProbe, ...] = ()
+
+    def __post_init__(self):
+        # Tables from a case file become sensors here; a bad key names its field.
+        for kind, klass in _PROBE_KINDS.items():
+            items = getattr(self, kind)
+            if isinstance(items, (str, bytes, dict)) or not isinstance(items, (list, tuple)):
+                _fail(f"probes.{kind}", items, "must be an array of tables")
+            out = []
+            for k, item in enumerate(items):
+                name = f"probes.{kind}[{k}]"
+                if isinstance(item, dict):
+                    known = {f.name for f in fields(klass)}
+                    unknown = sorted(set(item) - known)
+                    if unknown:
+                        _fail(f"{name}.{unknown[0]}", item[unknown[0]], f"unknown key (known: {', '.join(sorted(known))})")
+                    missing = [f.name for f in fields(klass) if f.name not in item
+                               and f.default is dataclasses.MISSING]
+                    if missing:
+                        raise ValueError(f"{name}.{missing[0]}: missing")
+                    item = klass(**{key: tuple(v) if isinstance(v, list) else v for key, v in item.items()})
+                elif not isinstance(item, klass):
+                    _fail(name, item, "must be a table")
+                out.append(item)
+            setattr(self, kind, tuple(out))
+
+    def sensors(self):
+        """(field name, sensor) of every sensor: probes.pressure[0], ..."""
+        return [(f"probes.{kind}[{k}]", s) for kind in _PROBE_KINDS for k, s in enumerate(getattr(self, kind))]
 
     def validate(self, prefix: str = "probes") -> None:
         _real(f"{prefix}.origin_x", self.origin_x)
@@ -498,6 +570,25 @@ class Probes:
             _real(f"{prefix}.height_x", self.height_x)
         if self.height_half_width is not None:
             _positive(f"{prefix}.height_half_width", self.height_half_width)
+        names = {}
+        for name, s in self.sensors():
+            if not isinstance(s.name, str) or not _NAME.match(s.name):
+                _fail(f"{name}.name", s.name, "must be letters, digits and _ (it names series.csv columns)")
+            kind = name.split("[")[0]
+            if (kind, s.name) in names:
+                _fail(f"{name}.name", s.name, f"repeats {names[kind, s.name]}")
+            names[kind, s.name] = name
+            if isinstance(s, PressureSensor):
+                _vector(f"{name}.at", s.at, 2)
+                if s.inset is not None:
+                    _positive(f"{name}.inset", s.inset)
+            elif isinstance(s, LineProbe):
+                _vector(f"{name}.a", s.a, 2)
+                _vector(f"{name}.b", s.b, 2)
+                if isinstance(s.n, bool) or not isinstance(s.n, numbers.Integral) or s.n < 1:
+                    _fail(f"{name}.n", s.n, "must be a whole number >= 1: a line probe needs points")
+            else:
+                _real(f"{name}.x", s.x)
 
     def resolved(self, d0: float) -> tuple[float, float, float]:
         """(origin_x, height_x, height_half_width) with the defaults filled in."""
@@ -561,6 +652,93 @@ class Case:
                 _fail(f"info.{key}", value, "must be a string, number or boolean")
         if self.gravity_magnitude() == 0 and not self.solver.sound_speed:
             _fail("solver.sound_speed", self.solver.sound_speed, "must be > 0 when gravity is zero")
+        self.sensor_points()  # each sensor on its wall, in the domain, in front of every wall
+
+    # -- sensors ------------------------------------------------------------------
+
+    def smoothing_length(self) -> float:
+        """h [m] as the world will have it: h_over_d0 d0."""
+        k = self.solver.h_over_d0 if self.solver.h_over_d0 is not None else library_defaults()["h_over_d0"]
+        return float(k) * float(self.d0)
+
+    def domain_box(self) -> tuple[float, float, float, float]:
+        """(x_lo, y_lo, x_hi, y_hi): the box of the walls and the fluid blocks, cut
+        to solver.domain_lo/hi when those are set. Sensors must lie in it."""
+        xs = [float(c) for w in self.walls for c in (w.a[0], w.b[0])]
+        ys = [float(c) for w in self.walls for c in (w.a[1], w.b[1])]
+        for b in self.blocks:
+            xs += [float(b.lo[0]), float(b.lo[0]) + float(b.size[0])]
+            ys += [float(b.lo[1]), b.top]
+        box = [min(xs), min(ys), max(xs), max(ys)]
+        lo, hi = self.solver.domain_lo or (0.0, 0.0), self.solver.domain_hi or (0.0, 0.0)
+        if any(lo) or any(hi):
+            box = [max(box[0], lo[0]), max(box[1], lo[1]), min(box[2], hi[0]), min(box[3], hi[1])]
+        return tuple(box)
+
+    def _wall_distances(self, point) -> list[tuple[float, float]]:
+        """(distance to the segment, signed distance from its line along its normal) of each wall."""
+        out = []
+        for w in self.walls:
+            a, b, n = numpy.asarray(w.a, float), numpy.asarray(w.b, float), numpy.asarray(w.normal, float)
+            ab = b - a
+            s = min(1.0, max(0.0, float(numpy.dot(point - a, ab) / numpy.dot(ab, ab))))
+            out.append((float(numpy.linalg.norm(point - (a + s * ab))), float(numpy.dot(point - a, n))))
+        return out
+
+    def _check_point(self, name: str, value, point) -> None:
+        """ValueError naming the field unless `point` is in the domain box and in
+        front of its nearest wall (on the wall line is allowed)."""
+        x0, y0, x1, y1 = self.domain_box()
+        tol = 1e-9 * max(1.0, x1 - x0, y1 - y0)
+        if not (x0 - tol <= point[0] <= x1 + tol and y0 - tol <= point[1] <= y1 + tol):
+            _fail(name, value, f"puts the probe at ({point[0]:.6g}, {point[1]:.6g}) m, outside the domain "
+                               f"[{x0:.6g}, {x1:.6g}] x [{y0:.6g}, {y1:.6g}] m (the walls and the fluid)")
+        dist = self._wall_distances(point)
+        if dist:
+            k = min(range(len(dist)), key=lambda j: dist[j][0])
+            if dist[k][1] < -tol:
+                _fail(name, value, f"puts the probe at ({point[0]:.6g}, {point[1]:.6g}) m, behind walls[{k}] "
+                                   f"({-dist[k][1]:.3g} m on the side away from its normal)")
+
+    def sensor_points(self) -> dict[str, numpy.ndarray]:
+        """Where each sensor reads, by its series.csv column stem ("p_P1", "line_u",
+        "eta_E1"): a pressure sensor's point `inset` from its wall along that wall's
+        normal, a line probe's n points, a surface probe's x (as [[x, nan]]).
+        ValueError naming the field for a sensor not on a wall, outside the domain
+        or behind a wall."""
+        out = {}
+        h = self.smoothing_length()
+        for k, s in enumerate(self.probes.pressure):
+            name = f"probes.pressure[{k}]"
+            at = numpy.asarray(s.at, float)
+            dist = self._wall_distances(at)
+            if not dist:
+                _fail(f"{name}.at", s.at, "needs a wall to sit on; the case has none")
+            j = min(range(len(dist)), key=lambda i: dist[i][0])
+            if dist[j][0] > 1e-6 * float(self.d0):
+                _fail(f"{name}.at", s.at, f"is not on a wall (the nearest, walls[{j}], is {dist[j][0]:.3g} m away)")
+            inset = h if s.inset is None else float(s.inset)
+            point = at + inset * numpy.asarray(self.walls[j].normal, float)
+            self._check_point(f"{name}.inset" if s.inset is not None else f"{name}.at", s.inset or s.at, point)
+            out[f"p_{s.name}"] = point[None, :]
+        for k, s in enumerate(self.probes.line):
+            name = f"probes.line[{k}]"
+            a, b = numpy.asarray(s.a, float), numpy.asarray(s.b, float)
+            self._check_point(f"{name}.a", s.a, a)
+            self._check_point(f"{name}.b", s.b, b)
+            frac = numpy.linspace(0.0, 1.0, s.n) if s.n > 1 else numpy.zeros(1)
+            pts = a[None, :] + frac[:, None] * (b - a)[None, :]
+            for i, pt in enumerate(pts):
+                self._check_point(f"{name}", f"point {i}", pt)
+            out[f"line_{s.name}"] = pts
+        for k, s in enumerate(self.probes.surface):
+            name = f"probes.surface[{k}].x"
+            x0, y0, x1, y1 = self.domain_box()
+            if not x0 < float(s.x) < x1:
+                _fail(name, s.x, f"is outside the domain's x range ({x0:.6g}, {x1:.6g}) m")
+            self._check_point(name, s.x, numpy.array([float(s.x), self.fluid_height() + min(b.lo[1] for b in self.blocks)]))
+            out[f"eta_{s.name}"] = numpy.array([[float(s.x), math.nan]])
+        return out
 
     # -- derived quantities -------------------------------------------------------
 
@@ -653,7 +831,7 @@ class Case:
                 "info": dict(self.info),
                 "solver": dict(self.solver.items()),
                 "run": dataclasses.asdict(self.run),
-                "probes": dataclasses.asdict(self.probes),
+                "probes": {k: v for k, v in dataclasses.asdict(self.probes).items() if v != ()},
                 "walls": [dataclasses.asdict(w) for w in self.walls],
                 "blocks": [dataclasses.asdict(b) for b in self.blocks],
             }

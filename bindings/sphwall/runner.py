@@ -2,7 +2,8 @@
 
 Output folder layout:
     case.toml            the case as run, every solver field explicit
-    series.csv           one row every `every` steps and at the end (flushed as it goes)
+    series.csv           one row every `every` steps and at the end (flushed as it goes):
+                         SERIES_COLUMNS, then the case's sensors (p_*, u_*/v_*, eta_*)
     particles.pvd        ParaView collection of the snapshots, with their times
     snapshots/step_NNNNNNNNN.vtp   particles: velocity, pressure, density, fluid (1) / wall (0)
     checkpoint.npz       the latest checkpoint, if checkpoints were asked for
@@ -19,6 +20,7 @@ from pathlib import Path
 import numpy
 
 from .driver import Bar, CsvRows, Outcome, Plan, Snapshots, Start, drive
+from .probes import probe_columns, read_probes
 from .vtk import read_pvd, write_pvd, write_vtp
 
 # Columns of series.csv and their units.
@@ -39,12 +41,17 @@ PVD_NAME = "particles.pvd"
 SERIES_NAME = "series.csv"
 
 
+def series_columns(case) -> dict[str, str]:
+    """The columns of a case's series.csv: SERIES_COLUMNS, then its sensors' (sphwall.probes)."""
+    return {**SERIES_COLUMNS, **probe_columns(case)}
+
+
 def series_row(sim) -> dict:
     d = sim.diagnostics()
     front, height = sim.probes()
     return {"step": sim.step_count, "t": sim.time, "dt": sim.last_dt, "front": front, "height": height,
             "mass": d.mass, "kinetic": d.kinetic, "potential": d.potential, "internal": d.internal,
-            "max_speed": d.max_speed}
+            "max_speed": d.max_speed, **read_probes(sim.case, sim)}
 
 
 def write_snapshot(sim, path: Path) -> None:
@@ -122,7 +129,7 @@ def run_to_folder(start: Start, out: str | os.PathLike, *, progress: bool = True
     if not start.resumed:
         (out / CHECKPOINT_NAME).unlink(missing_ok=True)  # a stale one would resume another run
     bar = Bar(postfix=lambda s, row: f"step {s.step_count}, dt {s.last_dt:.3g} s") if progress else None
-    return drive(start, Plan.of(rc), row=series_row, rows=CsvRows(out / SERIES_NAME, SERIES_COLUMNS),
+    return drive(start, Plan.of(rc), row=series_row, rows=CsvRows(out / SERIES_NAME, series_columns(sim.case)),
                  snapshots=VtkSnapshots(out, rc.snapshot_every or rc.every), checkpoint=out / CHECKPOINT_NAME,
                  write_failed_state=True, bar=bar)
 

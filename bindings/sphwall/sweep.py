@@ -49,7 +49,7 @@ from tqdm import tqdm
 from .cases import Case, set_field
 from .driver import Columns, Plan, drive, resume_or_start
 from .library import version
-from .runner import SERIES_COLUMNS, series_row
+from .runner import series_columns, series_row
 
 Task = Callable[[dict, int, "str | None"], dict]
 
@@ -394,7 +394,7 @@ def case_task(params: dict, n_threads: int, workdir: str | None) -> dict:
     ckpt = Path(workdir) / "checkpoint.npz" if workdir and case.run.checkpoint_every else None
     start = resume_or_start(case, ckpt, n_threads=n_threads)
     sim = start.sim
-    rows = Columns({k: k for k in SERIES_COLUMNS})
+    rows = Columns({k: k for k in series_columns(case)})
     outcome = drive(start, Plan.of(case.run), row=series_row, rows=rows, checkpoint=ckpt)
     return {"status": outcome.status, "message": outcome.message, "steps": sim.step_count, "t": sim.time,
             "fluid_particles": sim.fluid_count, "series": rows.data}

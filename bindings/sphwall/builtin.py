@@ -1,0 +1,424 @@
+"""The built-in cases: each a case builder, its reference and its error metric.
+
+    sphwall cases                       list them
+    sphwall case hydrostatic -o h.toml  write one as a case file
+    sphwall run hydrostatic --out DIR   run it: series.csv (with its sensors) and scores.csv
+
+A built-in case's file carries its name in info.case and the numbers its
+metric needs in [info], so a case file written out, edited and run is scored
+the same way (`score(case, series, sim)`). Every case takes d0 (the
+resolution), wall (the wall method), until [s] and solver keywords; its
+resolution in the suite is `across` (particles across the depth) = H / d0.
+The metrics are in sphwall.scores; what each compares is in its builder's doc.
+"""
+from __future__ import annotations
+
+import csv
+import functools
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy
+
+from .cases import (Case, FluidBlock, LineProbe, PressureSensor, Probes, Run, Solver, SurfaceProbe, Wall,
+                    _fail, _positive, lattice_count, library_defaults, martin_moyce)
+from . import scores as sc
+from .scores import Band, Score, judged
+
+# reference_data/ of the project (the package is installed editable from it)
+DATA = Path(__file__).resolve().parents[2] / "reference_data"
+
+
+def _data(name: str) -> Path:
+    path = DATA / name
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: the reference data of the built-in cases (reference_data/ of the "
+                                f"sphwall project) is not there")
+    return path
+
+
+def _read_csv(name: str) -> dict[str, numpy.ndarray]:
+    with open(_data(name), newline="") as f:
+        rows = list(csv.reader(f))
+    header, body = rows[0], rows[1:]
+    cols = {}
+    for k, h in enumerate(header):
+        try:
+            cols[h] = numpy.array([float(r[k]) for r in body])
+        except ValueError:
+            cols[h] = numpy.array([r[k] for r in body])
+    return cols
+
+
+def _solver(wall: str, a, integrator, solver: dict) -> Solver:
+    table = {"wall_method": wall, **{k: v for k, v in solver.items() if v is not None}}
+    if a is not None:
+        table["eddy_a"] = a
+    if integrator is not None:
+        table["integrator"] = integrator
+    return Solver.from_table(table, prefix="")
+
+
+def _tank(length: float, height: float, roughness: float) -> list[Wall]:
+    """Floor from x = 0 to length, side walls `height` tall, no lid."""
+    return [Wall(a=(0.0, 0.0), b=(length, 0.0), normal=(0.0, 1.0), roughness=roughness),
+            Wall(a=(0.0, height), b=(0.0, 0.0), normal=(1.0, 0.0), roughness=roughness),
+            Wall(a=(length, 0.0), b=(length, height), normal=(-1.0, 0.0), roughness=roughness)]
+
+
+def _rows_every(case: Case, interval: float) -> int:
+    """Steps between rows for about one row every `interval` [s] (the acoustic step 0.2 h / c)."""
+    dt = 0.2 * case.smoothing_length() / case.sound_speed()
+    return max(1, int(interval / dt))
+
+
+def lost_particles(case: Case, x, y) -> int:
+    """Fluid particles behind their nearest wall, or not finite (0 when the case has no walls)."""
+    x, y = numpy.asarray(x, float), numpy.asarray(y, float)
+    bad = ~(numpy.isfinite(x) & numpy.isfinite(y))
+    if not case.walls:
+        return int(bad.sum())
+    xs, ys = numpy.where(bad, 0.0, x), numpy.where(bad, 0.0, y)
+    best, side = numpy.full(x.size, numpy.inf), numpy.zeros(x.size)
+    for w in case.walls:
+        (ax, ay), (bx, by), (nx, ny) = w.a, w.b, w.normal
+        ex, ey = bx - ax, by - ay
+        s = numpy.clip(((xs - ax) * ex + (ys - ay) * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+        d = numpy.hypot(xs - ax - s * ex, ys - ay - s * ey)
+        closer = d < best
+        best = numpy.where(closer, d, best)
+        side = numpy.where(closer, (xs - ax) * nx + (ys - ay) * ny, side)
+    return int((bad | (side < 0)).sum())
+
+
+def wall_distance(case: Case, x, y) -> numpy.ndarray:
+    """Each point's distance to the nearest wall segment [m]."""
+    x, y = numpy.asarray(x, float), numpy.asarray(y, float)
+    best = numpy.full(x.size, numpy.inf)
+    for w in case.walls:
+        (ax, ay), (bx, by) = w.a, w.b
+        ex, ey = bx - ax, by - ay
+        s = numpy.clip(((x - ax) * ex + (y - ay) * ey) / (ex * ex + ey * ey), 0.0, 1.0)
+        best = numpy.minimum(best, numpy.hypot(x - ax - s * ex, y - ay - s * ey))
+    return best
+
+
+def _rho0(case: Case) -> float:
+    return float(case.solver.rho0 if case.solver.rho0 is not None else library_defaults()["rho0"])
+
+
+# ----------------------------------------------------------------------------
+# hydrostatic
+
+
+HYDRO_TARGET = 0.005  # issue 16: at least one wall within 0.5 % of rho g H after 2 s
+
+
+def hydrostatic(d0: float | None = None, wall: str = "nondiscrete", until: float | None = None, *,
+                width: float = 1.0, depth: float = 0.5, wall_height: float = 1.0, a: float | None = None,
+                b: float = 0.01, integrator: str | None = None, **solver: Any) -> Case:
+    """Still water: width x depth (1 m x 0.5 m) at rest in a tank of three walls
+    (floor, sides wall_height tall, no lid), hydrostatic density, d0 = 0.01 m,
+    2 s. Reference p = rho0 g (H - y). Metrics (scores at the end): the RMS
+    pressure error over the fluid and over the fluid within 3 d0 of a wall, as
+    fractions of rho0 g H (target over the fluid: 0.5 %); the kinetic energy
+    per unit mass and the largest speed (all of it spurious); particles lost.
+    Sensors: pressure on the floor at mid-width (p_floor) and on the left wall at
+    half depth (p_side), a vertical velocity line at mid-width (line mid, 5
+    points), the surface at mid-width (eta_mid)."""
+    d0 = 0.01 if d0 is None else _positive("d0", d0)
+    until = 2.0 if until is None else until
+    case = Case(name="hydrostatic", d0=d0, walls=_tank(width, wall_height, b),
+                blocks=[FluidBlock(lo=(0.0, 0.0), size=(width, depth))],
+                solver=_solver(wall, a, integrator, solver), run=Run(until=until, every=100),
+                probes=Probes(pressure=(PressureSensor("floor", (0.5 * width, 0.0)),
+                                        PressureSensor("side", (0.0, 0.5 * depth))),
+                              line=(LineProbe("mid", (0.5 * width, 0.1 * depth), (0.5 * width, 0.9 * depth), 5),),
+                              surface=(SurfaceProbe("mid", 0.5 * width),)),
+                info={"case": "hydrostatic", "width": width, "depth": depth})
+    case.validate()
+    return _with_every(case, _rows_every(case, 0.01))
+
+
+def score_hydrostatic(case: Case, series: dict, sim) -> list[Score]:
+    H, g, rho0 = float(case.info["depth"]), case.gravity_magnitude(), _rho0(case)
+    nf = sim.fluid_count
+    x, y, p = (sim.field(k)[:nf] for k in ("x", "y", "p"))
+    near = wall_distance(case, x, y) < 3.0 * float(case.d0)
+    rms, rms_wall = sc.hydrostatic_errors(y, p, near, rho0, g, H)
+    mass = float(numpy.sum(sim.field("mass")[:nf]))
+    kinetic = float(series["kinetic"][-1]) / mass
+    return [
+        judged("p_rms", rms, 0.0, rms <= HYDRO_TARGET, "rho g H",
+               "RMS of p - rho0 g (H - y) over the fluid at the end, / rho0 g H (target 0.005)"),
+        judged("p_rms_wall", rms_wall, 0.0, None, "rho g H",
+               "the same over the fluid within 3 d0 of a wall"),
+        judged("kinetic", kinetic, 0.0, None, "J/kg", "kinetic energy per unit mass at the end (spurious)"),
+        judged("max_speed", float(numpy.max(series["max_speed"])), 0.0, None, "m/s",
+               "largest fluid speed at any row (spurious)"),
+    ]
+
+
+# ----------------------------------------------------------------------------
+# standing wave
+
+
+WAVE_TARGET = 0.01  # issue 16: period within 1 % of linear theory for at least one wall
+
+
+def standing_wave(d0: float | None = None, wall: str = "nondiscrete", until: float | None = None, *,
+                  length: float = 1.0, depth: float = 0.5, amplitude: float = 0.02, mode: int = 1,
+                  wall_height: float = 1.0, periods: float = 3.0, a: float | None = None, b: float = 0.01,
+                  integrator: str | None = None, **solver: Any) -> Case:
+    """A standing wave in a closed tank (length x depth, 1 m x 0.5 m): the
+    surface starts at depth + amplitude cos(k x), k = mode pi / length, at rest,
+    each lattice column d0 wide filled to its height rounded to whole d0 (a
+    staircase: the case format has rectangles of fluid only; its error is in
+    the higher modes, which the metric filters out), hydrostatic under its own
+    top. d0 = 0.01 m; run `periods` linear periods. Reference: linear theory,
+    omega^2 = g k tanh(k H) (Lamb 1932, art. 228). Metrics: the period from the
+    zero crossings of the mode's amplitude (a least-squares fit of cos(k x) to
+    the surface heights at x = 0.1 L and 0.9 L; target 1 %), its relative
+    error, and the damping rate from the decay of its half-period peaks
+    (reference: 2 nu k^2 with nu = 1e-6 m^2/s, the viscous decay of a deep-water
+    wave, Lamb 1932, art. 348: a floor, not a target)."""
+    d0 = 0.01 if d0 is None else _positive("d0", d0)
+    _positive("amplitude", amplitude)
+    if amplitude >= 0.5 * depth:
+        _fail("amplitude", amplitude, f"must be small against the depth {depth:g} m (below half of it)")
+    if isinstance(mode, bool) or not isinstance(mode, int) or mode < 1:
+        _fail("mode", mode, "must be a whole number >= 1")
+    k = mode * math.pi / length
+    period = sc.linear_wave_period(k, depth, 9.81)
+    until = periods * period if until is None else until
+    n = lattice_count("length", length, d0)
+    heights = [max(1, round((depth + amplitude * math.cos(k * (i + 0.5) * d0)) / d0)) for i in range(n)]
+    blocks, start = [], 0
+    for i in range(1, n + 1):  # runs of columns of equal height, one block each
+        if i == n or heights[i] != heights[start]:
+            blocks.append(FluidBlock(lo=(start * d0, 0.0), size=((i - start) * d0, heights[start] * d0)))
+            start = i
+    xs = (0.1 * length, 0.9 * length)
+    case = Case(name="standing-wave", d0=d0, walls=_tank(length, wall_height, b), blocks=blocks,
+                solver=_solver(wall, a, integrator, solver), run=Run(until=until, every=100),
+                probes=Probes(surface=(SurfaceProbe("left", xs[0]), SurfaceProbe("right", xs[1])),
+                              line=(LineProbe("mid", (0.5 * length, 0.1 * depth), (0.5 * length, 0.9 * depth), 5),)),
+                info={"case": "standing-wave", "length": length, "depth": depth, "amplitude": amplitude,
+                      "mode": mode, "k": k, "x_left": xs[0], "x_right": xs[1]})
+    case.validate()
+    return _with_every(case, _rows_every(case, period / 200.0))
+
+
+def wave_signal(case: Case, series: dict) -> numpy.ndarray:
+    """The mode's amplitude a(t) [m] from the surface probes (scores.mode_amplitude)."""
+    heights = numpy.column_stack([series["eta_left"], series["eta_right"]])
+    return sc.mode_amplitude(heights, [case.info["x_left"], case.info["x_right"]], float(case.info["k"]))
+
+
+def score_standing_wave(case: Case, series: dict, sim) -> list[Score]:
+    k, H, g = float(case.info["k"]), float(case.info["depth"]), case.gravity_magnitude()
+    reference = sc.linear_wave_period(k, H, g)
+    t = numpy.asarray(series["t"], float)
+    period, delta, halves = sc.wave_period(t, wave_signal(case, series))
+    err = (period - reference) / reference
+    return [
+        judged("period", period, reference, abs(err) <= WAVE_TARGET, "s",
+               f"period from {halves} half-periods of the mode's amplitude; reference 2 pi / sqrt(g k tanh kH)"),
+        judged("period_error", err, 0.0, abs(err) <= WAVE_TARGET, "", "(period - linear) / linear (target 1 %)"),
+        judged("damping", delta, 2.0 * 1e-6 * k * k, None, "1/s",
+               "decay rate of the half-period peaks; reference 2 nu k^2, nu = 1e-6 (viscous, deep water)"),
+    ]
+
+
+# ----------------------------------------------------------------------------
+# Lobovsky et al. (2014)
+
+
+LOB_H, LOB_TANK, LOB_COLUMN = 0.3, 1.61, 0.6  # [m]: water height, floor to the downstream wall, column length
+LOB_SENSORS = {"S1": 0.003, "S2": 0.015, "S3": 0.030, "S4": 0.080}  # heights on the downstream wall [m]
+LOB_IMPACT_LEVEL = 0.2  # p / (rho g H) that marks the impact (our choice, applied to sim and median alike)
+LOB_WINDOW = (1.5, 7.0)  # T = t sqrt(g/H) over which the band fraction is counted
+
+
+def lobovsky(d0: float | None = None, wall: str = "nondiscrete", until: float | None = None, *,
+             wall_height: float = 1.0, a: float | None = None, b: float = 0.01, integrator: str | None = None,
+             **solver: Any) -> Case:
+    """The 2D dam break of Lobovsky et al. (2014), H = 0.3 m: a column 0.6 m x
+    0.3 m at the upstream wall of a tank 1.61 m long (side walls wall_height =
+    1 m tall so that the run-up does not spill; no lid), d0 = 0.3/60 m, run to
+    T = t sqrt(g/H) = 7. Pressure sensors S1..S4 on the downstream wall at
+    3, 15, 30 and 80 mm (reference_data/PROVENANCE.md), read h into the fluid.
+    Reference: the measured median and 2.5-97.5 % band of each sensor, and the
+    surge front, reference_data/lobovsky2014_*. Metrics, in T and p / (rho g H):
+    each sensor's peak (pass: inside [max p_2.5, max p_97.5] over the impact),
+    the impact time at S1 (first p >= 0.2), the fraction of each sensor's
+    series inside the band for 1.5 <= T <= 7, and the RMS of the front travel
+    x/H against the measured one until it reaches the wall."""
+    d0 = LOB_H / 60 if d0 is None else _positive("d0", d0)
+    until = 7.0 * math.sqrt(LOB_H / 9.81) if until is None else until
+    sensors = tuple(PressureSensor(name, (LOB_TANK, y)) for name, y in LOB_SENSORS.items())
+    case = Case(name="lobovsky", d0=d0, walls=_tank(LOB_TANK, wall_height, b),
+                blocks=[FluidBlock(lo=(0.0, 0.0), size=(LOB_COLUMN, LOB_H))],
+                solver=_solver(wall, a, integrator, solver), run=Run(until=until, every=100),
+                probes=Probes(origin_x=LOB_COLUMN, pressure=sensors),
+                info={"case": "lobovsky", "H": LOB_H, "column": LOB_COLUMN, "tank": LOB_TANK})
+    case.validate()
+    # rows every ~0.5 ms of t (T steps of 0.003): the impact peak lasts a few ms
+    return _with_every(case, _rows_every(case, 5e-4))
+
+
+@functools.cache
+def lobovsky_band(sensor: int) -> Band:
+    """The measured series of sensor 1..4 (reference_data/lobovsky2014_H300_pressure_sensor*_percentiles.csv)."""
+    c = _read_csv(f"lobovsky2014_H300_pressure_sensor{sensor}_percentiles.csv")
+    return Band(c["T_t_sqrt_g_over_H"], c["p_median"], c["p_pct2.5"], c["p_pct97.5"])
+
+
+@functools.cache
+def lobovsky_front() -> tuple[numpy.ndarray, numpy.ndarray]:
+    """The measured surge front: T and front travel x/H (until x/H = 3.37, the wall)."""
+    c = _read_csv("lobovsky2014_H300_surge_front.csv")
+    return c["T_t_sqrt_g_over_H"], c["X_front_travel_over_H"]
+
+
+def lobovsky_time_scale(case: Case) -> float:
+    return math.sqrt(case.gravity_magnitude() / float(case.info["H"]))
+
+
+def score_lobovsky(case: Case, series: dict, sim) -> list[Score]:
+    H, g, rho0 = float(case.info["H"]), case.gravity_magnitude(), _rho0(case)
+    T = numpy.asarray(series["t"], float) * lobovsky_time_scale(case)
+    T_end = float(T[-1])
+    out = []
+    for i, name in enumerate(LOB_SENSORS, start=1):
+        p = numpy.nan_to_num(numpy.asarray(series[f"p_{name}"], float), nan=0.0) / (rho0 * g * H)
+        band = lobovsky_band(i)
+        # the first impact: the peak of the median before T = 4 (S4's larger second peak comes at T ~ 6)
+        T_lo, T_hi = LOB_WINDOW[0], 4.0
+        T_peak, median_peak, low, high = sc.peak_band(band, T_lo, T_hi)
+        w = (T >= T_lo) & (T <= T_hi)
+        peak = float(p[w].max()) if w.any() and T_end >= T_hi else math.nan
+        out.append(judged(f"peak_{name}", peak, median_peak, low <= peak <= high, "rho g H",
+                          f"largest p at {name} for {T_lo} <= T <= {T_hi}; reference the median's peak "
+                          f"(T = {T_peak:.3f}), pass inside [{low:.3g}, {high:.3g}]"))
+        frac = sc.band_fraction(T, p, band, LOB_WINDOW[0], min(LOB_WINDOW[1], T_end))
+        out.append(judged(f"band_{name}", frac, 1.0, None, "",
+                          f"fraction of the rows of {name} inside the 2.5-97.5 % band, {LOB_WINDOW[0]} <= T <= "
+                          f"{LOB_WINDOW[1]}"))
+        if i == 1:
+            impact = sc.first_crossing(T, p, LOB_IMPACT_LEVEL)
+            ref = sc.first_crossing(band.T, band.median, LOB_IMPACT_LEVEL)
+            out.append(judged("impact_T", impact, ref, None, "T",
+                              f"first T with p >= {LOB_IMPACT_LEVEL} rho g H at S1; reference the median's"))
+    T_ref, X_ref = lobovsky_front()
+    X = numpy.asarray(series["front"], float) / H
+    wall_reach = (LOB_TANK - LOB_COLUMN) / LOB_H
+    T_wall = float(T_ref[numpy.argmax(X_ref >= wall_reach - 1e-3)]) if (X_ref >= wall_reach - 1e-3).any() else T_ref[-1]
+    out.append(judged("front_rms", sc.front_rms(T, X, T_ref, X_ref, T_wall), 0.0, None, "H",
+                      f"RMS of the front travel x/H against the measured one for 0 < T <= {T_wall:.3g} (the wall)"))
+    return out
+
+
+# ----------------------------------------------------------------------------
+# Martin & Moyce (1952)
+
+
+def martin_moyce_case(d0: float | None = None, wall: str = "nondiscrete", until: float | None = None, *,
+                      a: float | None = None, b: float | None = None, integrator: str | None = None,
+                      **kw: Any) -> Case:
+    """The Martin & Moyce (1952) column collapse of the paper (cases.martin_moyce;
+    n2 = 2, W0 = 2.25 in, 50 particles across unless d0 or np is given, to 0.4 s).
+    Reference: M&M's n2 = 2 Table 2 front and Table 6 height (reference_data/,
+    as experiments/reference.py reads them). Metrics: RMS of Z = z/a and of
+    eta = h/(n2 a) against them at the measured T = n t sqrt(g/a) up to the run's end."""
+    args = {k: v for k, v in dict(d0=d0, wall=wall, a=a, b=b, integrator=integrator).items() if v is not None}
+    if until is not None:
+        args["until"] = until
+    return martin_moyce(**args, **kw)
+
+
+@functools.cache
+def _mm_reference() -> dict[str, tuple[numpy.ndarray, numpy.ndarray]]:
+    front = _read_csv("martin_moyce_1952_surge_front.csv")
+    height = _read_csv("martin_moyce_1952_column_height.csv")
+    f = front["source_id"] == "lspinn_table2"
+    h = height["source_id"] == "lspinn_table6_n22"
+    return {"front": (front["T_nt_sqrt_g_over_a"][f], front["Z_z_over_a"][f]),
+            "height": (math.sqrt(2.0) * height["tau_t_sqrt_g_over_a"][h], height["eta_h_over_n2a"][h])}
+
+
+def score_martin_moyce(case: Case, series: dict, sim) -> list[Score]:
+    W, n2 = float(case.info["width"]), float(case.info["n2"])
+    t = numpy.asarray(series["t"], float)
+    T = math.sqrt(n2) * t * math.sqrt(case.gravity_magnitude() / W)
+    out = []
+    if abs(n2 - 2.0) > 1e-9:
+        return [judged("front_rms", math.nan, 0.0, None, "a", "measured M&M data used here are for n2 = 2 only")]
+    ref = _mm_reference()
+    for metric, col, scale in (("front_rms", "front", W), ("height_rms", "height", n2 * W)):
+        T_ref, v_ref = ref[col]
+        value = sc.front_rms(T, numpy.asarray(series[col], float) / scale, T_ref, v_ref, math.inf)
+        out.append(judged(metric, value, 0.0, None, "a" if col == "front" else "n2 a",
+                          f"RMS of {'Z = z/a' if col == 'front' else 'eta = h/(n2 a)'} against M&M n2 = 2 "
+                          f"Table {'2' if col == 'front' else '6'} for 0 < T <= the run's end"))
+    return out
+
+
+# ----------------------------------------------------------------------------
+# the registry
+
+
+def _with_every(case: Case, every: int) -> Case:
+    import dataclasses
+
+    return dataclasses.replace(case, run=dataclasses.replace(case.run, every=every))
+
+
+@dataclass(frozen=True)
+class Builtin:
+    name: str
+    doc: str  # one line, for `sphwall cases`
+    build: Callable[..., Case]  # build(d0=None, wall=..., until=None, a=, b=, integrator=, **solver)
+    score: Callable[[Case, dict, Any], list[Score]]
+    depth: float  # the length `across` counts particles over [m]
+    grids: dict[str, tuple[int, ...]]  # particles across `depth` for each suite grid
+    quick_until: float | None = None  # [s]: the quick grid's shorter run (None: the case's own)
+
+    def d0(self, across: int) -> float:
+        return self.depth / across
+
+
+CASES: dict[str, Builtin] = {
+    b.name: b for b in [
+        Builtin("hydrostatic", "still water 1 m x 0.5 m for 2 s: pressure against rho g (H - y), spurious "
+                "kinetic energy, particles lost", hydrostatic, score_hydrostatic, 0.5,
+                {"quick": (20,), "report": (20, 30, 40), "full": (20, 40, 80)}),
+        Builtin("standing-wave", "a small standing wave (k = pi/L) in a closed 1 m x 0.5 m tank: period against "
+                "omega^2 = g k tanh(kH), damping", standing_wave, score_standing_wave, 0.5,
+                {"quick": (20,), "report": (20, 30, 40), "full": (20, 40, 80)}),
+        Builtin("lobovsky", "the 2D dam break of Lobovsky et al. (2014), H = 0.3 m: pressure at 4 wall sensors "
+                "against the measured band, impact time, surge front", lobovsky, score_lobovsky, LOB_H,
+                {"quick": (30,), "report": (30, 45, 60), "full": (30, 60, 120)}),
+        Builtin("martin-moyce", "the Martin & Moyce (1952) column collapse, n2 = 2 (the paper's): front and "
+                "height against M&M's tables", martin_moyce_case, score_martin_moyce, 2 * 0.05715,
+                {"quick": (40,), "report": (40, 60, 100), "full": (40, 100, 200)}, quick_until=0.3),
+    ]
+}
+
+
+def builtin(name: str) -> Builtin:
+    """The built-in case of that name; ValueError naming the known ones."""
+    if name not in CASES:
+        raise ValueError(f"case = {name!r}: unknown built-in case (known: {', '.join(CASES)}; or give a .toml file)")
+    return CASES[name]
+
+
+def score(case: Case, series: dict, sim) -> list[Score]:
+    """The metrics of a built-in case (by info.case) for its series (columns of
+    series.csv) and its final state `sim`; [] for a case that is not built in."""
+    name = case.info.get("case")
+    if name not in CASES:
+        return []
+    return CASES[name].score(case, {k: numpy.asarray(v) for k, v in series.items()}, sim)

@@ -1,0 +1,124 @@
+"""Probes read from the fluid particles: pressure at a point, velocity along a
+line, free-surface height. The same code reads every wall method's fluid (wall
+particles are never part of the sums), so a sensor measures the same way
+whichever wall is run. Evaluated with numpy at output rows only.
+
+Kernel: the library's cubic spline (libsph/src/internal.h sph_spline_f;
+Monaghan & Lattanzio 1985), W = 10/(7 pi h^2) f(r/h) in 2D, support 2h.
+
+- `shepard(points, ...)`: <A>(r) = sum_j A_j V_j W(r - r_j) / sum_j V_j W(r - r_j),
+  V_j = m_j / rho_j (the Shepard-corrected SPH interpolant; Shepard 1968; AQUAgpusph's
+  sensors divide by the same kernel sum, doc/ of sanguinariojoe/aquagpusph,
+  "Sensors"). Exact for a constant field; for a linear field its error is the
+  field's slope times the offset of the kernel-weighted centroid of the
+  neighbours from the point, which is zero in the bulk of a regular lattice
+  and grows where the support is cut (a wall, the free surface). A point with
+  no fluid within 2h reads NaN (dry).
+- `colour(points, ...)`: sum_j V_j W(r - r_j), about 1 inside the fluid, 0 in air.
+- `surface_height(x, ...)`: the highest y on the vertical line at x where the
+  colour function is 0.5, walked upward in steps of d0/4 and interpolated
+  linearly between the two steps that straddle 0.5 (as DualSPHysics' water
+  level gauge does with its interpolated mass against its mass limit:
+  JDsGaugeItem.cpp, JGaugeSwl::CalculeCpuT and CalculeMassCpu; we use the
+  kernel sum of volumes, which is that mass over the particle mass). The walk
+  starts at the lowest fluid below the line; no fluid within 2h of the line
+  reads NaN.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy
+
+SIGMA_2D = 10.0 / (7.0 * math.pi)  # sigma h^2 of the 2D cubic spline (libsph/src/kernel.c SIGMA2_H)
+
+
+def kernel(r, h: float):
+    """W(r) of the 2D cubic spline [1/m^2] for distances r [m]."""
+    q = numpy.asarray(r, dtype=float) / h
+    f = numpy.where(q < 1.0, 1.0 - 1.5 * q * q + 0.75 * q ** 3, numpy.where(q < 2.0, 0.25 * (2.0 - q) ** 3, 0.0))
+    return SIGMA_2D / (h * h) * f
+
+
+def _weights(points, x, y, volume, h):
+    """(n_points, n_near) weights V_j W and the indices of the particles within 2h of any point."""
+    points = numpy.atleast_2d(numpy.asarray(points, dtype=float))
+    lo, hi = points.min(axis=0) - 2.0 * h, points.max(axis=0) + 2.0 * h
+    near = numpy.flatnonzero((x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1]))
+    dx = points[:, 0:1] - x[near][None, :]
+    dy = points[:, 1:2] - y[near][None, :]
+    return kernel(numpy.hypot(dx, dy), h) * volume[near][None, :], near
+
+
+def colour(points, x, y, volume, h: float) -> numpy.ndarray:
+    """sum_j V_j W(r - r_j) at each point (the Shepard denominator)."""
+    w, _ = _weights(points, x, y, volume, h)
+    return w.sum(axis=1)
+
+
+def shepard(points, x, y, volume, h: float, *values) -> list[numpy.ndarray]:
+    """The Shepard interpolant of each of `values` (arrays over the particles) at
+    each point; NaN where no particle is within 2h."""
+    w, near = _weights(points, x, y, volume, h)
+    total = w.sum(axis=1)
+    with numpy.errstate(invalid="ignore", divide="ignore"):
+        return [numpy.where(total > 0, (w @ numpy.asarray(v, dtype=float)[near]) / total, math.nan) for v in values]
+
+
+def surface_height(x0: float, x, y, volume, h: float, d0: float, threshold: float = 0.5) -> float:
+    """Free-surface height at x0 [m]: the highest y where the colour function
+    crosses `threshold` going up (see the module's doc)."""
+    column = numpy.abs(x - x0) < 2.0 * h
+    if not column.any():
+        return math.nan
+    step = 0.25 * d0
+    ys = numpy.arange(y[column].min(), y[column].max() + 2.0 * h + step, step)
+    c = colour(numpy.column_stack([numpy.full(ys.size, x0), ys]), x, y, volume, h)
+    wet = c >= threshold
+    if not wet.any():
+        return math.nan
+    k = int(numpy.flatnonzero(wet)[-1])
+    if k + 1 >= ys.size:
+        return float(ys[k])
+    # between ys[k] (wet) and ys[k + 1] (dry): the linear crossing
+    return float(ys[k] + step * (c[k] - threshold) / (c[k] - c[k + 1]))
+
+
+def read_probes(case, sim) -> dict[str, float]:
+    """The values of every sensor of case.probes for the fluid of `sim` now, by
+    series.csv column: p_<name> [Pa], u_<name>_<k>, v_<name>_<k> [m/s], eta_<name> [m]."""
+    points = case.sensor_points()
+    if not points:
+        return {}
+    nf = sim.fluid_count
+    x, y = sim.field("x")[:nf], sim.field("y")[:nf]
+    volume = sim.field("mass")[:nf] / sim.field("rho")[:nf]
+    h = sim.h
+    out = {}
+    for stem, pts in points.items():
+        if stem.startswith("p_"):
+            (p,) = shepard(pts, x, y, volume, h, sim.field("p")[:nf])
+            out[stem] = float(p[0])
+        elif stem.startswith("line_"):
+            u, v = shepard(pts, x, y, volume, h, sim.field("vx")[:nf], sim.field("vy")[:nf])
+            name = stem[len("line_"):]
+            for k in range(len(pts)):
+                out[f"u_{name}_{k}"] = float(u[k])
+                out[f"v_{name}_{k}"] = float(v[k])
+        else:
+            out[stem] = surface_height(float(pts[0, 0]), x, y, volume, h, float(case.d0))
+    return out
+
+
+def probe_columns(case) -> dict[str, str]:
+    """series.csv columns of the case's sensors, with their units and meaning."""
+    out = {}
+    for s in case.probes.pressure:
+        out[f"p_{s.name}"] = f"Pa, pressure sensor {s.name} at {tuple(s.at)} (Shepard, inset from the wall)"
+    for s in case.probes.line:
+        for k in range(s.n):
+            out[f"u_{s.name}_{k}"] = f"m/s, x velocity at point {k} of line {s.name}"
+            out[f"v_{s.name}_{k}"] = f"m/s, y velocity at point {k} of line {s.name}"
+    for s in case.probes.surface:
+        out[f"eta_{s.name}"] = f"m, free-surface height at x = {s.x:g}"
+    return out

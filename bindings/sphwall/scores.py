@@ -1,0 +1,168 @@
+"""The error metrics of the built-in cases (sphwall.builtin), as plain numpy
+functions of series and particle arrays, so that each is tested against a
+synthetic input (tests/python/test_scores.py).
+
+A metric is a `Score`: its value, the reference it is compared with, and a
+status: "pass" or "fail" where the metric has a target (the issue's
+acceptance bound, stated with the metric), "info" where it has none, "failed"
+where the run blew up before it could be measured (value NaN).
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple, Sequence
+
+import numpy
+
+
+class Score(NamedTuple):
+    metric: str
+    value: float
+    reference: float  # NaN: none
+    status: str  # pass, fail, info, failed
+    unit: str
+    doc: str
+
+
+def judged(metric: str, value: float, reference: float, ok: bool | None, unit: str, doc: str) -> Score:
+    """A Score whose status is pass/fail by `ok` (None: info), "failed" for a NaN value."""
+    if value is None or not math.isfinite(value):
+        return Score(metric, math.nan, reference, "failed", unit, doc)
+    status = "info" if ok is None else ("pass" if ok else "fail")
+    return Score(metric, float(value), float(reference), status, unit, doc)
+
+
+# ----------------------------------------------------------------------------
+# hydrostatic
+
+
+def hydrostatic_errors(y, p, near_wall, rho0: float, g: float, depth: float) -> tuple[float, float]:
+    """(RMS over all particles, RMS over those with near_wall) of p - rho0 g (depth - y),
+    as fractions of rho0 g depth. NaN for an empty set."""
+    y, p = numpy.asarray(y, float), numpy.asarray(p, float)
+    err = (p - rho0 * g * (depth - y)) / (rho0 * g * depth)
+
+    def rms(e):
+        return float(math.sqrt(numpy.mean(e * e))) if e.size else math.nan
+
+    return rms(err), rms(err[numpy.asarray(near_wall, bool)])
+
+
+# ----------------------------------------------------------------------------
+# standing wave
+
+
+def linear_wave_period(k: float, depth: float, g: float) -> float:
+    """2 pi / omega with omega^2 = g k tanh(k H): small-amplitude gravity waves
+    (Lamb 1932, Hydrodynamics, art. 228; the dispersion relation of linear theory)."""
+    return 2.0 * math.pi / math.sqrt(g * k * math.tanh(k * depth))
+
+
+def zero_crossings(t, s) -> numpy.ndarray:
+    """The times where s (mean removed) changes sign, linearly interpolated between samples."""
+    t, s = numpy.asarray(t, float), numpy.asarray(s, float)
+    keep = numpy.isfinite(s)
+    t, s = t[keep], s[keep] - numpy.mean(s[keep])
+    k = numpy.flatnonzero((s[:-1] < 0) != (s[1:] < 0))
+    return t[k] - s[k] * (t[k + 1] - t[k]) / (s[k + 1] - s[k])
+
+
+def wave_period(t, s) -> tuple[float, float, int]:
+    """(period [s], damping rate delta [1/s], half-periods seen) of an oscillating
+    signal s(t), e.g. a surface height.
+
+    Period: a least-squares line through the zero crossings t_k = t_0 + k T/2
+    (every crossing counts, not only the first and the last). Damping: the
+    largest |s - mean| of each half-period between consecutive crossings, taken
+    as A_0 exp(-delta t) at its time; delta is the slope of a line through
+    log A (needs 3 half-periods; NaN otherwise). NaN period with fewer than 3 crossings."""
+    t, s = numpy.asarray(t, float), numpy.asarray(s, float)
+    tc = zero_crossings(t, s)
+    if tc.size < 3:
+        return math.nan, math.nan, max(0, tc.size - 1)
+    k = numpy.arange(tc.size)
+    half = numpy.polyfit(k, tc, 1)[0]
+    keep = numpy.isfinite(s)
+    t, s = t[keep], s[keep] - numpy.mean(s[keep])
+    peaks_t, peaks_a = [], []
+    for a, b in zip(tc[:-1], tc[1:]):
+        inside = (t > a) & (t < b)
+        if inside.any():
+            j = numpy.flatnonzero(inside)[numpy.argmax(numpy.abs(s[inside]))]
+            peaks_t.append(t[j])
+            peaks_a.append(abs(s[j]))
+    delta = math.nan
+    if len(peaks_a) >= 3 and min(peaks_a) > 0:
+        delta = -float(numpy.polyfit(peaks_t, numpy.log(peaks_a), 1)[0])
+    return 2.0 * half, delta, int(tc.size - 1)
+
+
+def mode_amplitude(heights: Sequence, xs: Sequence[float], k: float) -> numpy.ndarray:
+    """The standing mode cos(k x)'s amplitude from surface heights at xs (rows: time):
+    least squares a(t) cos(k x_i) + c(t) = eta_i(t), which removes the mean level."""
+    heights = numpy.atleast_2d(numpy.asarray(heights, float))
+    basis = numpy.column_stack([numpy.cos(k * numpy.asarray(xs, float)), numpy.ones(len(xs))])
+    coef, *_ = numpy.linalg.lstsq(basis, heights.T, rcond=None)
+    return coef[0]
+
+
+# ----------------------------------------------------------------------------
+# Lobovsky et al. (2014) dam break
+
+
+class Band(NamedTuple):
+    """A measured pressure series: T = t sqrt(g/H) and p/(rho g H), its median and
+    pointwise 2.5 % and 97.5 % percentiles over the repeated tests."""
+
+    T: numpy.ndarray
+    median: numpy.ndarray
+    low: numpy.ndarray
+    high: numpy.ndarray
+
+
+def first_crossing(T, p, level: float) -> float:
+    """The first T at which p reaches `level`, linearly interpolated; NaN if never."""
+    T, p = numpy.asarray(T, float), numpy.nan_to_num(numpy.asarray(p, float), nan=0.0)
+    k = numpy.flatnonzero(p >= level)
+    if k.size == 0:
+        return math.nan
+    j = int(k[0])
+    if j == 0:
+        return float(T[0])
+    return float(T[j - 1] + (level - p[j - 1]) * (T[j] - T[j - 1]) / (p[j] - p[j - 1]))
+
+
+def peak_band(band: Band, T_lo: float, T_hi: float) -> tuple[float, float, float, float]:
+    """(T of the median's peak, the median's peak, max of the 2.5 % curve, max of
+    the 97.5 % curve) over T_lo <= T <= T_hi. The band of the peak is
+    [max p_2.5, max p_97.5]: the peak of 95 % of the tests lies between them
+    when the tests' series are ordered the same way all through the impact
+    (our reading: the source gives the pointwise percentiles only)."""
+    w = (band.T >= T_lo) & (band.T <= T_hi)
+    j = int(numpy.argmax(band.median[w]))
+    return float(band.T[w][j]), float(band.median[w][j]), float(band.low[w].max()), float(band.high[w].max())
+
+
+def band_fraction(T, p, band: Band, T_lo: float, T_hi: float) -> float:
+    """The fraction of the samples of p(T) with T_lo <= T <= T_hi that lie inside
+    the measured [2.5 %, 97.5 %] band interpolated at their T (a dry sensor,
+    NaN, reads 0). NaN when no sample is in the window."""
+    T, p = numpy.asarray(T, float), numpy.nan_to_num(numpy.asarray(p, float), nan=0.0)
+    w = (T >= max(T_lo, band.T[0])) & (T <= min(T_hi, band.T[-1]))
+    if not w.any():
+        return math.nan
+    lo = numpy.interp(T[w], band.T, band.low)
+    hi = numpy.interp(T[w], band.T, band.high)
+    return float(numpy.mean((p[w] >= lo) & (p[w] <= hi)))
+
+
+def front_rms(T_sim, X_sim, T_ref, X_ref, T_max: float) -> float:
+    """RMS of X_sim - X_ref at the reference points with 0 < T_ref <= min(T_max,
+    the run's last T), the simulated front interpolated linearly in T."""
+    T_sim, X_sim = numpy.asarray(T_sim, float), numpy.asarray(X_sim, float)
+    T_ref, X_ref = numpy.asarray(T_ref, float), numpy.asarray(X_ref, float)
+    w = (T_ref > 0) & (T_ref <= min(T_max, T_sim[-1]))
+    if not w.any():
+        return math.nan
+    d = numpy.interp(T_ref[w], T_sim, X_sim) - X_ref[w]
+    return float(math.sqrt(numpy.mean(d * d)))
