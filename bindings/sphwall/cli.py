@@ -2,14 +2,17 @@
 from __future__ import annotations
 
 import argparse
+import csv
 import dataclasses
 import math
 import sys
+import time
 import tomllib
 from pathlib import Path
 
 import tomli_w
 
+from . import builtin as builtins
 from .cases import INTEGRATORS, Case, martin_moyce, set_field
 from .checkpoint import read_checkpoint
 from .driver import Outcome, Start
@@ -17,6 +20,7 @@ from .errors import SphError
 from .library import version
 from .runner import CHECKPOINT_NAME, PVD_NAME, SERIES_COLUMNS, SERIES_NAME, run_to_folder
 from .simulation import Simulation, wall_methods
+from .suite import GRIDS, MAIN_METRIC, run_suite, scorecard, stored_results, suite_points, write_scorecard
 from .sweep import ResultStore, SweepError, case_points, case_task, run_sweep
 
 BUILTIN = "martin-moyce"
@@ -26,6 +30,9 @@ sphwall runs weakly compressible SPH cases over libsph and compares solid-wall
 methods: the non-discrete wall of Petkovsek et al. (2010) and boundary particles.
 
   sphwall methods                                  list the wall methods
+  sphwall cases                                    list the built-in cases
+  sphwall run hydrostatic --wall adami --out runs/h   a built-in case, scored (scores.csv)
+  sphwall suite --grid quick --out runs/suite      every built-in case x wall: scorecard.csv
   sphwall case martin-moyce --n2 4 -o mm4.toml     write a case file to edit
   sphwall run martin-moyce --n2 2 --np 5000 --wall nondiscrete --until 0.3 --out runs/mm2
   sphwall run mm4.toml --out runs/mm4 --checkpoint-every 2000
@@ -46,6 +53,9 @@ output in DIR:
                    velocity, pressure, density, fluid=1/wall=0), every --snapshot-every steps
   {CHECKPOINT_NAME:<16} with --checkpoint-every N: the latest state, for `sphwall resume`
 
+  scores.csv       a built-in case (sphwall cases): its metrics against its reference
+                   (metric, value, reference, status, unit, doc)
+
 exit status: 0 done, 1 bad input, 2 the run failed (blow-up), written up to the failure.
 """
 
@@ -59,6 +69,21 @@ With --checkpoint-every N a run cut off midway goes on from its checkpoint.
 
 exit status: 0 done (a blow-up is a result: status "failed"), 1 bad input, 2 some runs raised.
 """
+
+
+SUITE_EPILOG = """\
+writes DIR/scorecard.csv: case, wall, resolution (particles across the depth), d0, metric,
+value, reference, status (pass/fail against the metric's target, info, failed), unit, lost
+(fluid particles behind a wall at the end), cpu_s, particle_steps_per_s (fluid particles x
+steps per CPU second), run_status. The quick grid: one coarse resolution a case, every case
+x every wall in under 3 minutes on 2 cores.
+
+exit status: 0 done, 1 bad input, 2 some runs raised.
+"""
+
+
+def _comma_list(text: str) -> list[str]:
+    return [t.strip() for t in text.split(",") if t.strip()]
 
 
 def _mm_group(p: argparse.ArgumentParser) -> None:
@@ -110,7 +135,7 @@ def build_parser() -> argparse.ArgumentParser:
     pc = sub.add_parser("case", help="write a case file (TOML) to start from",
                         description="Write the built-in Martin & Moyce case, or a case file with the "
                                     "overrides applied, as TOML.")
-    pc.add_argument("case", metavar="CASE", help=f"'{BUILTIN}' or a case file (.toml)")
+    pc.add_argument("case", metavar="CASE", help="a built-in case (sphwall cases) or a case file (.toml)")
     pc.add_argument("-o", "--output", type=Path, help="file to write (default: standard output)")
     pc.add_argument("--resolved", action="store_true", help="write every solver field, defaults included")
     _mm_group(pc)
@@ -121,7 +146,7 @@ def build_parser() -> argparse.ArgumentParser:
                         formatter_class=argparse.RawDescriptionHelpFormatter,
                         description="Run a case file or the built-in Martin & Moyce collapse; flags "
                                     "override the case's fields.")
-    pr.add_argument("case", metavar="CASE", help=f"'{BUILTIN}' or a case file (.toml)")
+    pr.add_argument("case", metavar="CASE", help="a built-in case (sphwall cases) or a case file (.toml)")
     pr.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder (created)")
     pr.add_argument("--quiet", action="store_true", help="no progress bar")
     _mm_group(pr)
@@ -132,7 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
                         epilog=SWEEP_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
                         description="Run a case for every combination of the --vary values, in parallel, "
                                     "each result stored as it finishes; rerun to resume a sweep that was stopped.")
-    pw.add_argument("case", metavar="CASE", help=f"'{BUILTIN}' or a case file (.toml)")
+    pw.add_argument("case", metavar="CASE", help="a built-in case (sphwall cases) or a case file (.toml)")
     pw.add_argument("--vary", action="append", required=True, metavar="FIELD=V1,V2,...",
                     help="an axis of the grid: a field as for --set (or walls.KEY: every wall) and its values, "
                          "in TOML syntax (a bare word is a string), e.g. --vary solver.wall_method=nondiscrete,dynamic "
@@ -144,6 +169,23 @@ def build_parser() -> argparse.ArgumentParser:
     _mm_group(pw)
     _common_group(pw)
     _run_group(pw)
+
+    pl = sub.add_parser("cases", help="list the built-in cases", description="List the built-in cases, one line each.")
+    pl.set_defaults()
+
+    pu = sub.add_parser("suite", help="every built-in case x wall method x resolution, scored",
+                        epilog=SUITE_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+                        description="Run the built-in cases for the wall methods on a grid of resolutions "
+                                    "through a result store (resumable: rerun to go on), and write scorecard.csv.")
+    pu.add_argument("--cases", type=_comma_list, metavar="A,B", help="built-in cases (default: all)")
+    pu.add_argument("--walls", type=_comma_list, metavar="A,B", help="wall methods (default: all)")
+    pu.add_argument("--grid", choices=GRIDS, default="quick", help="resolutions (default: quick)")
+    pu.add_argument("--out", type=Path, default=Path("runs/suite"), metavar="DIR",
+                    help="folder of scorecard.csv (default runs/suite)")
+    pu.add_argument("--store", type=Path, metavar="FILE", help="the result store (default DIR/suite.sqlite)")
+    pu.add_argument("--jobs", type=int, help="runs at a time (default: one a core)")
+    pu.add_argument("--threads", type=int, help="OpenMP threads per run (default: fill the cores)")
+    pu.add_argument("--quiet", action="store_true", help="no progress bar")
 
     ps = sub.add_parser("resume", help="continue a run from a checkpoint",
                         description="Continue from a checkpoint written by `run --checkpoint-every`. "
@@ -170,7 +212,16 @@ def _set_path(case: Case, dotted: str, value) -> Case:
 def make_case(args) -> Case:
     """The case named by args.case with the command line's overrides applied."""
     mm = {k: getattr(args, k) for k in ("n2", "np", "width", "height", "tank_length", "wall_height")}
-    if args.case == BUILTIN:
+    builtin_names = [k for k in builtins.CASES if k != BUILTIN]
+    if args.case in builtin_names:
+        given = [k for k, v in mm.items() if v is not None]
+        if given:
+            raise ValueError(f"--{given[0].replace('_', '-')} applies to '{BUILTIN}' only")
+        kw = {key: getattr(args, flag) for flag, key in (("d0", "d0"), ("wall", "wall"), ("a", "a"), ("b", "b"),
+                                                           ("integrator", "integrator"))
+              if getattr(args, flag) is not None}
+        case = builtins.builtin(args.case).build(**kw)
+    elif args.case == BUILTIN:
         kw = {k: v for k, v in mm.items() if v is not None}
         for flag, key in (("d0", "d0"), ("wall", "wall"), ("a", "a"), ("b", "b"), ("integrator", "integrator")):
             if getattr(args, flag) is not None:
@@ -180,6 +231,8 @@ def make_case(args) -> Case:
         given = [k for k, v in mm.items() if v is not None]
         if given:
             raise ValueError(f"--{given[0].replace('_', '-')} applies to '{BUILTIN}' only; edit the case file")
+        if not args.case.endswith(".toml") and not Path(args.case).exists():
+            builtins.builtin(args.case)  # names the built-in cases
         case = Case.load(args.case)
         if args.d0 is not None:
             case = dataclasses.replace(case, d0=args.d0)
@@ -288,9 +341,62 @@ def cmd_case(args) -> int:
 def _run(start: Start, args) -> int:
     outcome = run_to_folder(start, args.out, progress=not args.quiet)
     _print_result(start.sim, outcome, args.out, sys.stdout)
+    _write_scores(start.sim, args.out, outcome.status == "failed")
     if outcome.status == "failed":
         print(f"sphwall: run failed: {outcome.message}", file=sys.stderr)
         return 2
+    return 0
+
+
+SCORE_COLUMNS = ("metric", "value", "reference", "status", "unit", "doc")
+
+
+def _write_scores(sim: Simulation, folder: Path, failed: bool) -> None:
+    """scores.csv of a built-in case's run, from its series.csv and final state."""
+    if sim.case is None or sim.case.info.get("case") not in builtins.CASES:
+        return
+    with open(folder / SERIES_NAME, newline="") as f:
+        rows = list(csv.DictReader(f))
+    series = {k: [float(r[k]) if r[k] not in ("", "nan") else math.nan for r in rows] for k in rows[0]}
+    scores = builtins.score(sim.case, series, sim)
+    with open(folder / "scores.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(SCORE_COLUMNS)
+        for s in scores:
+            w.writerow([s.metric, "" if failed else f"{s.value:.6g}", f"{s.reference:.6g}",
+                        "failed" if failed else s.status, s.unit, s.doc])
+    for s in scores:
+        print(f"  {s.metric:<14} {s.value:>12.6g}  (reference {s.reference:.6g} {s.unit}; {s.status})")
+    print(f"wrote {folder / 'scores.csv'}")
+
+
+def cmd_cases(args) -> int:
+    width = max(len(n) for n in builtins.CASES)
+    for name, b in builtins.CASES.items():
+        print(f"{name:<{width}}  {b.doc}")
+    return 0
+
+
+def cmd_suite(args) -> int:
+    points = suite_points(args.cases, args.walls, args.grid)  # refuses bad names before anything runs
+    store_path = args.store or args.out / "suite.sqlite"
+    started = time.perf_counter()
+    with ResultStore(store_path) as store:
+        try:
+            s = run_suite(points, store, jobs=args.jobs, threads=args.threads, progress=not args.quiet)
+        except SweepError as e:
+            print(f"sphwall: {e}", file=sys.stderr)
+            return 2
+        rows = scorecard(stored_results(points, store))
+    write_scorecard(args.out / "scorecard.csv", rows)
+    print(f"{s.total} runs: {s.ran} run now, {s.skipped} already in {store_path}"
+          + (f" ({s.jobs} at a time, {s.n_threads} threads each)" if s.ran else "")
+          + f"; {time.perf_counter() - started:.0f} s")
+    for r in rows:
+        if r["metric"] == MAIN_METRIC.get(r["case"]):
+            print(f"  {r['case']:<14} {r['wall']:<12} {r['resolution']:>4} across  {r['metric']:<13} "
+                  f"{r['value']:>10.4g}  ({r['status']}, lost {r['lost']})")
+    print(f"wrote {args.out / 'scorecard.csv'}")
     return 0
 
 
@@ -332,7 +438,8 @@ def cmd_resume(args) -> int:
     return _run(Start(sim, progress), args)
 
 
-COMMANDS = {"methods": cmd_methods, "case": cmd_case, "run": cmd_run, "sweep": cmd_sweep, "resume": cmd_resume}
+COMMANDS = {"methods": cmd_methods, "cases": cmd_cases, "case": cmd_case, "run": cmd_run, "sweep": cmd_sweep,
+            "resume": cmd_resume, "suite": cmd_suite}
 
 
 def main(argv: list[str] | None = None) -> int:

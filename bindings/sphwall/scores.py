@@ -4,8 +4,9 @@ synthetic input (tests/python/test_scores.py).
 
 A metric is a `Score`: its value, the reference it is compared with, and a
 status: "pass" or "fail" where the metric has a target (the issue's
-acceptance bound, stated with the metric), "info" where it has none, "failed"
-where the run blew up before it could be measured (value NaN).
+acceptance bound, stated with the metric), "info" where it has none, "n/a"
+where the run did not reach what the metric needs (too short: value NaN),
+and (set by the suite) "failed" where the run blew up.
 """
 from __future__ import annotations
 
@@ -19,15 +20,15 @@ class Score(NamedTuple):
     metric: str
     value: float
     reference: float  # NaN: none
-    status: str  # pass, fail, info, failed
+    status: str  # pass, fail, info, n/a; failed (the suite: the run blew up)
     unit: str
     doc: str
 
 
 def judged(metric: str, value: float, reference: float, ok: bool | None, unit: str, doc: str) -> Score:
-    """A Score whose status is pass/fail by `ok` (None: info), "failed" for a NaN value."""
+    """A Score whose status is pass/fail by `ok` (None: info), "n/a" for a NaN value."""
     if value is None or not math.isfinite(value):
-        return Score(metric, math.nan, reference, "failed", unit, doc)
+        return Score(metric, math.nan, reference, "n/a", unit, doc)
     status = "info" if ok is None else ("pass" if ok else "fail")
     return Score(metric, float(value), float(reference), status, unit, doc)
 

@@ -1,0 +1,161 @@
+"""The wall benchmark suite: every built-in case x wall method x resolution,
+through the sweep store (sphwall.sweep: resumable, in parallel), scored.
+
+    sphwall suite --grid quick                          every case, every wall
+    sphwall suite --cases hydrostatic,lobovsky --walls adami,mdbc --grid report --out runs/suite
+
+A point is (case, wall, across): `across` particles over the case's depth
+(Builtin.depth / d0). Its key in the store is a hash of the whole case as
+run (less the thread count), so a changed case is run again and nothing else
+is. `scorecard.csv` has one row a metric of a run:
+
+    case, wall, resolution (across), d0, metric, value, reference, status,
+    unit, lost, cpu_s, particle_steps_per_s, run_status
+
+`status` is the metric's (pass / fail against its target, info, or failed
+when the run blew up before it was measured); `lost` the fluid particles
+behind a wall at the end; `particle_steps_per_s` fluid particles x steps per
+CPU second of the run (one OpenMP thread each unless --threads).
+
+Grids (Builtin.grids): quick is one coarse resolution a case (martin-moyce
+run to 0.3 s instead of 0.4 s), sized so that every case x every wall runs in
+under 3 minutes on 2 cores; report is 3 resolutions a case; full goes 2x and
+4x finer than the coarsest.
+"""
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+import time
+from pathlib import Path
+from typing import Sequence
+
+from .builtin import CASES, builtin, lost_particles, score
+from .cases import Case, wall_method_names
+from .driver import Columns, Plan, drive, resume_or_start
+from .files import atomic_write
+from .runner import series_columns, series_row
+from .sweep import ResultStore, point_key, run_sweep, task_name
+
+GRIDS = ("quick", "report", "full")
+SCORECARD_COLUMNS = ("case", "wall", "resolution", "d0", "metric", "value", "reference", "status", "unit", "lost",
+                     "cpu_s", "particle_steps_per_s", "run_status")
+MAX_STORED_ROWS = 4000  # rows of a run's series kept in the store (for the report's figures)
+CHECKPOINT_EVERY = 20000  # steps: a long run cut off goes on from its workdir
+
+
+def _names(field: str, given: Sequence[str] | None, known: Sequence[str], what: str) -> list[str]:
+    if not given:
+        return list(known)
+    for name in given:
+        if name not in known:
+            raise ValueError(f"{field}: {name!r} is not {what} (known: {', '.join(known)})")
+    return list(dict.fromkeys(given))
+
+
+def suite_case(name: str, wall: str, across: int, grid: str) -> Case:
+    """The case of one point of the suite."""
+    b = builtin(name)
+    case = b.build(d0=b.d0(across), wall=wall)
+    if grid == "quick" and b.quick_until is not None:
+        case = dataclasses.replace(case, run=dataclasses.replace(case.run, until=b.quick_until))
+    return case
+
+
+def suite_points(cases: Sequence[str] | None = None, walls: Sequence[str] | None = None,
+                 grid: str = "quick") -> list[dict]:
+    """The points of the suite, each case built and validated here (bad input
+    is refused before anything runs)."""
+    if grid not in GRIDS:
+        raise ValueError(f"--grid: {grid!r} is not a grid (known: {', '.join(GRIDS)})")
+    cases = _names("--cases", cases, list(CASES), "a built-in case")
+    walls = _names("--walls", walls, wall_method_names(), "a wall method")
+    out = []
+    for name in cases:
+        for across in CASES[name].grids[grid]:
+            for wall in walls:
+                case = suite_case(name, wall, across, grid)
+                data = case.to_dict()
+                data.get("solver", {}).pop("n_threads", None)
+                out.append({"case": name, "wall": wall, "across": across, "d0": case.d0, "data": data})
+    return out
+
+
+def _thin(series: dict, limit: int) -> dict:
+    """Every k-th row (and the last) so that at most about `limit` rows remain."""
+    n = len(series["t"])
+    keep = list(range(0, n, max(1, math.ceil(n / limit))))
+    if n and keep[-1] != n - 1:
+        keep.append(n - 1)
+    return {k: [v[i] for i in keep] for k, v in series.items()}
+
+
+def suite_task(params: dict, n_threads: int, workdir: str | None) -> dict:
+    """Run one point of suite_points and score it (the sweep's task)."""
+    case = Case.from_dict(params["data"])
+    ckpt = Path(workdir) / "checkpoint.npz" if workdir else None
+    start = resume_or_start(case, ckpt, n_threads=n_threads)
+    before = (start.progress or {}).get("spent_cpu_s", 0.0)
+    sim = start.sim
+    rows = Columns({k: k for k in series_columns(case)})
+    plan = Plan(case.run.until, case.run.every, CHECKPOINT_EVERY if ckpt else 0, case.run.max_steps)
+    t0 = time.process_time()
+    outcome = drive(start, plan, row=series_row, rows=rows, checkpoint=ckpt,
+                    checkpoint_extra=lambda spent: {"spent_cpu_s": before + spent.cpu_s})
+    cpu = before + outcome.spent.cpu_s
+    nf = sim.fluid_count
+    lost = lost_particles(case, sim.field("x")[:nf], sim.field("y")[:nf])
+    scores = [s._asdict() for s in score(case, rows.data, sim)]
+    if outcome.status == "failed":  # what a blown-up run measured is not a result
+        scores = [{**s, "value": math.nan, "status": "failed"} for s in scores]
+    return {"status": outcome.status, "message": outcome.message, "steps": sim.step_count, "t": sim.time,
+            "fluid_particles": nf, "particles": sim.particle_count, "cpu_s": cpu, "lost": lost,
+            "particle_steps_per_s": nf * sim.step_count / cpu if cpu > 0 else math.nan,
+            "scores": scores, "series": _thin(rows.data, MAX_STORED_ROWS), "process_s": time.process_time() - t0}
+
+
+def run_suite(points: list[dict], store: ResultStore, *, jobs: int | None = None, threads: int | None = None,
+              progress: bool = True):
+    return run_sweep(suite_task, points, store, jobs=jobs, threads=threads, progress=progress, desc="suite")
+
+
+def stored_results(points: list[dict], store: ResultStore) -> list[tuple[dict, dict]]:
+    """(point, result) of the points that are in the store, in the points' order."""
+    out = []
+    for p in points:
+        row = store.get(point_key(task_name(suite_task), p))
+        if row is not None:
+            out.append((p, row["result"]))
+    return out
+
+
+def scorecard(results: list[tuple[dict, dict]]) -> list[dict]:
+    """One row a metric of each run (SCORECARD_COLUMNS)."""
+    rows = []
+    for p, r in results:
+        common = {"case": p["case"], "wall": p["wall"], "resolution": p["across"], "d0": p["d0"], "lost": r["lost"],
+                  "cpu_s": r["cpu_s"], "particle_steps_per_s": r["particle_steps_per_s"], "run_status": r["status"]}
+        scores = r["scores"] or [{"metric": "-", "value": math.nan, "reference": math.nan, "status": "failed",
+                                  "unit": ""}]
+        for s in scores:
+            rows.append({**common, "metric": s["metric"], "value": s["value"], "reference": s["reference"],
+                         "status": s["status"], "unit": s["unit"]})
+    return rows
+
+
+def write_scorecard(path: str | Path, rows: list[dict]) -> None:
+    def cell(v):
+        return "" if isinstance(v, float) and math.isnan(v) else (f"{v:.6g}" if isinstance(v, float) else v)
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with atomic_write(Path(path), "w") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(SCORECARD_COLUMNS)
+        for r in rows:
+            w.writerow([cell(r[c]) for c in SCORECARD_COLUMNS])
+
+
+# The one figure a case is judged by in the summary table.
+MAIN_METRIC = {"hydrostatic": "p_rms", "standing-wave": "period_error", "lobovsky": "peak_S1",
+               "martin-moyce": "front_rms"}
