@@ -169,7 +169,7 @@ WAVE_TARGET = 0.01  # issue 16: period within 1 % of linear theory for at least 
 
 
 def standing_wave(d0: float | None = None, wall: str = "nondiscrete", until: float | None = None, *,
-                  length: float = 1.0, depth: float = 0.5, amplitude: float = 0.02, mode: int = 1,
+                  length: float = 1.0, depth: float = 0.5, amplitude: float | None = None, mode: int = 1,
                   wall_height: float = 1.0, periods: float = 3.0, a: float | None = None, b: float = 0.01,
                   integrator: str | None = None, **solver: Any) -> Case:
     """A standing wave in a closed tank (length x depth, 1 m x 0.5 m): the
@@ -177,7 +177,9 @@ def standing_wave(d0: float | None = None, wall: str = "nondiscrete", until: flo
     each lattice column d0 wide filled to its height rounded to whole d0 (a
     staircase: the case format has rectangles of fluid only; its error is in
     the higher modes, which the metric filters out), hydrostatic under its own
-    top. d0 = 0.01 m; run `periods` linear periods. Reference: linear theory,
+    top. amplitude: default max(0.02 m, d0), so that the staircase has a step
+    at every resolution (k A <= 0.16 on the grids: linear theory's period
+    holds to a fraction of a per cent). d0 = 0.01 m; run `periods` linear periods. Reference: linear theory,
     omega^2 = g k tanh(k H) (Lamb 1932, art. 228). Metrics: the period from the
     zero crossings of the mode's amplitude (a least-squares fit of cos(k x) to
     the surface heights at x = 0.1 L and 0.9 L; target 1 %), its relative
@@ -185,7 +187,7 @@ def standing_wave(d0: float | None = None, wall: str = "nondiscrete", until: flo
     (reference: 2 nu k^2 with nu = 1e-6 m^2/s, the viscous decay of a deep-water
     wave, Lamb 1932, art. 348: a floor, not a target)."""
     d0 = 0.01 if d0 is None else _positive("d0", d0)
-    _positive("amplitude", amplitude)
+    amplitude = max(0.02, d0) if amplitude is None else _positive("amplitude", amplitude)
     if amplitude >= 0.5 * depth:
         _fail("amplitude", amplitude, f"must be small against the depth {depth:g} m (below half of it)")
     if isinstance(mode, bool) or not isinstance(mode, int) or mode < 1:
@@ -198,7 +200,7 @@ def standing_wave(d0: float | None = None, wall: str = "nondiscrete", until: flo
     blocks, start = [], 0
     for i in range(1, n + 1):  # runs of columns of equal height, one block each
         if i == n or heights[i] != heights[start]:
-            blocks.append(FluidBlock(lo=(start * d0, 0.0), size=((i - start) * d0, heights[start] * d0)))
+            blocks.append(FluidBlock(lo=(start * d0, 0.0), size=(i * d0 - start * d0, heights[start] * d0)))
             start = i
     xs = (0.1 * length, 0.9 * length)
     case = Case(name="standing-wave", d0=d0, walls=_tank(length, wall_height, b), blocks=blocks,

@@ -642,7 +642,10 @@ class Case:
             box = (float(b.lo[0]), float(b.lo[1]), float(b.lo[0]) + float(b.size[0]), b.top)
             for j, other in enumerate(boxes):
                 # Overlapping blocks would put particles on top of each other.
-                if box[0] < other[2] and other[0] < box[2] and box[1] < other[3] and other[1] < box[3]:
+                # (blocks that touch to rounding, side by side, do not overlap)
+                tol = 1e-9 * d0
+                if (box[0] < other[2] - tol and other[0] < box[2] - tol and box[1] < other[3] - tol
+                        and other[1] < box[3] - tol):
                     _fail(f"blocks[{k}]", b, f"overlaps blocks[{j}]")
             boxes.append(box)
         if not isinstance(self.info, dict):
@@ -695,8 +698,12 @@ class Case:
                                f"[{x0:.6g}, {x1:.6g}] x [{y0:.6g}, {y1:.6g}] m (the walls and the fluid)")
         dist = self._wall_distances(point)
         if dist:
-            k = min(range(len(dist)), key=lambda j: dist[j][0])
-            if dist[k][1] < -tol:
+            # behind every nearest segment, as the library tells a particle that crossed
+            # (world.c, sph_point_behind_walls): exact at corners and for obstacles
+            best = min(d for d, _ in dist)
+            nearest = [j for j, (d, _) in enumerate(dist) if d <= best + tol]
+            k = nearest[0]
+            if all(dist[j][1] < -tol for j in nearest):
                 _fail(name, value, f"puts the probe at ({point[0]:.6g}, {point[1]:.6g}) m, behind walls[{k}] "
                                    f"({-dist[k][1]:.3g} m on the side away from its normal)")
 

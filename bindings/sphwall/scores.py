@@ -59,32 +59,43 @@ def linear_wave_period(k: float, depth: float, g: float) -> float:
     return 2.0 * math.pi / math.sqrt(g * k * math.tanh(k * depth))
 
 
-def zero_crossings(t, s) -> numpy.ndarray:
-    """The times where s (mean removed) changes sign, linearly interpolated between samples."""
+def _crossings(t, s, rising: bool | None = None) -> numpy.ndarray:
+    k = numpy.flatnonzero((s[:-1] < 0) != (s[1:] < 0))
+    if rising is not None:
+        k = k[(s[k] < 0) == rising]
+    return t[k] - s[k] * (t[k + 1] - t[k]) / (s[k + 1] - s[k])
+
+
+def zero_crossings(t, s, rising: bool | None = None) -> numpy.ndarray:
+    """The times where s (its mean removed) changes sign (upward only: rising=True,
+    downward only: False), linearly interpolated between samples."""
     t, s = numpy.asarray(t, float), numpy.asarray(s, float)
     keep = numpy.isfinite(s)
-    t, s = t[keep], s[keep] - numpy.mean(s[keep])
-    k = numpy.flatnonzero((s[:-1] < 0) != (s[1:] < 0))
-    return t[k] - s[k] * (t[k + 1] - t[k]) / (s[k + 1] - s[k])
+    return _crossings(t[keep], s[keep] - numpy.mean(s[keep]), rising)
 
 
 def wave_period(t, s) -> tuple[float, float, int]:
     """(period [s], damping rate delta [1/s], half-periods seen) of an oscillating
     signal s(t), e.g. a surface height.
 
-    Period: a least-squares line through the zero crossings t_k = t_0 + k T/2
-    (every crossing counts, not only the first and the last). Damping: the
+    Period: least-squares lines through the upward and through the downward
+    zero crossings of s less its mean (t_k = t_0 + k T), averaged: a mean level
+    that is off moves the upward crossings one way and the downward ones the
+    other, more so as a damped signal decays, and the average cancels that to
+    first order (one line through all crossings would not). Damping: the
     largest |s - mean| of each half-period between consecutive crossings, taken
     as A_0 exp(-delta t) at its time; delta is the slope of a line through
-    log A (needs 3 half-periods; NaN otherwise). NaN period with fewer than 3 crossings."""
+    log A (needs 3 half-periods; NaN otherwise). NaN period with fewer than 2
+    crossings of each direction."""
     t, s = numpy.asarray(t, float), numpy.asarray(s, float)
-    tc = zero_crossings(t, s)
-    if tc.size < 3:
-        return math.nan, math.nan, max(0, tc.size - 1)
-    k = numpy.arange(tc.size)
-    half = numpy.polyfit(k, tc, 1)[0]
     keep = numpy.isfinite(s)
     t, s = t[keep], s[keep] - numpy.mean(s[keep])
+    tc = _crossings(t, s)
+    up, down = _crossings(t, s, True), _crossings(t, s, False)
+    if up.size < 2 or down.size < 2:
+        return math.nan, math.nan, max(0, tc.size - 1)
+    period = 0.5 * (numpy.polyfit(numpy.arange(up.size), up, 1)[0]
+                    + numpy.polyfit(numpy.arange(down.size), down, 1)[0])
     peaks_t, peaks_a = [], []
     for a, b in zip(tc[:-1], tc[1:]):
         inside = (t > a) & (t < b)
@@ -95,7 +106,7 @@ def wave_period(t, s) -> tuple[float, float, int]:
     delta = math.nan
     if len(peaks_a) >= 3 and min(peaks_a) > 0:
         delta = -float(numpy.polyfit(peaks_t, numpy.log(peaks_a), 1)[0])
-    return 2.0 * half, delta, int(tc.size - 1)
+    return float(period), delta, int(tc.size - 1)
 
 
 def mode_amplitude(heights: Sequence, xs: Sequence[float], k: float) -> numpy.ndarray:

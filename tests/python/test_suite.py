@@ -1,0 +1,135 @@
+"""The built-in cases through the CLI (sphwall cases / case / run), their bad input,
+one short physics check, and `sphwall suite` on a tiny grid through the store."""
+import csv
+import dataclasses
+import math
+
+import pytest
+
+import sphwall
+from sphwall import builtin, cli, suite
+from sphwall.cases import Case
+
+
+def test_cases_lists_every_builtin_one_line_each(capsys):
+    assert cli.main(["cases"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines] == list(builtin.CASES)
+    assert all(len(line.split()) > 4 for line in lines)
+
+
+@pytest.mark.parametrize("name", list(builtin.CASES))
+def test_case_file_round_trip(name, tmp_path):
+    path = tmp_path / f"{name}.toml"
+    assert cli.main(["case", name, "--d0", str(builtin.CASES[name].d0(10)), "-o", str(path)]) == 0
+    loaded = Case.load(path)
+    built = builtin.CASES[name].build(d0=builtin.CASES[name].d0(10))
+    assert loaded.to_dict() == built.to_dict()
+    assert loaded.info["case"] == name
+
+
+def test_run_a_builtin_by_name_writes_its_sensors_and_scores(tmp_path, capsys):
+    out = tmp_path / "h"
+    assert cli.main(["run", "hydrostatic", "--d0", "0.05", "--until", "0.05", "--wall", "adami", "--threads", "1",
+                     "--quiet", "--out", str(out)]) == 0
+    with open(out / "series.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert {"p_floor", "p_side", "u_mid_0", "v_mid_4", "eta_mid"} <= set(rows[0])
+    assert list(rows[0])[:10] == list(sphwall.runner.SERIES_COLUMNS)  # the old columns first, unchanged
+    with open(out / "scores.csv", newline="") as f:
+        scores = {r["metric"]: r for r in csv.DictReader(f)}
+    assert set(scores) == {"p_rms", "p_rms_wall", "kinetic", "max_speed"}
+    assert float(scores["p_rms"]["value"]) < 0.05
+    # the written case file runs the same way, and is scored the same
+    out2 = tmp_path / "h2"
+    assert cli.main(["run", str(out / "case.toml"), "--quiet", "--out", str(out2)]) == 0
+    assert (out2 / "scores.csv").read_text() == (out / "scores.csv").read_text()
+
+
+def test_martin_moyce_by_name_is_as_before(tmp_path):
+    path = tmp_path / "mm.toml"
+    assert cli.main(["case", "martin-moyce", "--np", "200", "-o", str(path)]) == 0
+    assert Case.load(path).to_dict() == sphwall.martin_moyce(np=200).to_dict()
+
+
+def test_unknown_case_name_is_refused_before_anything_runs(tmp_path, capsys):
+    out = tmp_path / "never"
+    assert cli.main(["run", "dam-brake", "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "case = 'dam-brake': unknown built-in case" in err and "lobovsky" in err
+    assert not out.exists()
+    assert cli.main(["suite", "--cases", "hydrostatic,nope", "--out", str(out)]) == 1
+    assert "--cases: 'nope' is not a built-in case" in capsys.readouterr().err
+    assert cli.main(["suite", "--walls", "adami,glue", "--out", str(out)]) == 1
+    assert "--walls: 'glue' is not a wall method" in capsys.readouterr().err
+    assert not out.exists()
+    with pytest.raises(ValueError, match="^case = 'x'"):
+        builtin.builtin("x")
+
+
+def test_bad_builtin_parameters_name_the_field():
+    with pytest.raises(ValueError, match="^amplitude = 0.3: must be small"):
+        builtin.standing_wave(d0=0.05, amplitude=0.3)
+    with pytest.raises(ValueError, match=r"^blocks\[0\].size\[0\] = 0.6: must be a whole number of d0 = 0.007"):
+        builtin.lobovsky(d0=0.007)  # not a whole number of d0 across the column
+    with pytest.raises(ValueError, match="^mode"):
+        builtin.standing_wave(d0=0.05, mode=0)
+
+
+def test_standing_wave_period_against_linear_theory():
+    """10 particles across the depth, two linear periods: the period from the
+    surface probes within a stated bound of omega^2 = g k tanh(kH)."""
+    case = builtin.standing_wave(d0=0.05, wall="nondiscrete", periods=2.0, n_threads=1)
+    sim = sphwall.Simulation(case)
+    from sphwall.driver import Columns, Plan, Start, drive
+    from sphwall.runner import series_columns, series_row
+
+    rows = Columns({k: k for k in series_columns(case)})
+    assert drive(Start(sim), Plan.of(case.run), row=series_row, rows=rows).status == "finished"
+    got = {s.metric: s for s in builtin.score(case, rows.data, sim)}
+    # measured: -1.20 % (the period 1.1677 s against 1.1818 s); bound 2 %. Against deep-water
+    # theory (no tanh(kH)) the same run is +3.2 % off.
+    assert abs(got["period_error"].value) < 0.02
+    assert got["damping"].value > 0  # the wave decays
+
+
+@pytest.fixture
+def tiny_grid(monkeypatch):
+    """The quick grid shrunk to 6 particles across and 0.02 s (the points carry their whole
+    case, so the suite's worker processes run these)."""
+    small = {name: dataclasses.replace(b, grids={**b.grids, "quick": (6,) if name != "lobovsky" else (10,)},
+                                       quick_until=0.02) for name, b in builtin.CASES.items()}
+    monkeypatch.setattr(builtin, "CASES", small)
+    monkeypatch.setattr(suite, "CASES", small)
+
+
+def test_suite_through_the_store_and_its_scorecard(tiny_grid, tmp_path, capsys):
+    args = ["suite", "--cases", "hydrostatic,lobovsky", "--walls", "nondiscrete,dynamic", "--grid", "quick",
+            "--out", str(tmp_path), "--jobs", "1", "--threads", "1", "--quiet"]
+    assert cli.main(args) == 0
+    assert "4 runs: 4 run now" in capsys.readouterr().out
+    with open(tmp_path / "scorecard.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert tuple(rows[0]) == suite.SCORECARD_COLUMNS
+    assert {(r["case"], r["wall"]) for r in rows} == {(c, w) for c in ("hydrostatic", "lobovsky")
+                                                      for w in ("nondiscrete", "dynamic")}
+    hydro = [r for r in rows if r["case"] == "hydrostatic" and r["metric"] == "p_rms"]
+    assert len(hydro) == 2 and all(r["lost"] == "0" and float(r["particle_steps_per_s"]) > 0 for r in hydro)
+    assert {r["status"] for r in rows if r["case"] == "lobovsky" and r["metric"] == "peak_S1"} == {"n/a"}  # 0.02 s
+    # again: nothing is run, the same scorecard
+    before = (tmp_path / "scorecard.csv").read_text()
+    assert cli.main(args) == 0
+    assert "4 runs: 0 run now, 4 already" in capsys.readouterr().out
+    assert (tmp_path / "scorecard.csv").read_text() == before
+
+
+def test_suite_points_cover_cases_walls_and_resolutions():
+    points = suite.suite_points(grid="report")
+    walls = sphwall.wall_method_names()
+    assert len(points) == sum(len(b.grids["report"]) for b in builtin.CASES.values()) * len(walls)
+    mm = [p for p in suite.suite_points(["martin-moyce"], ["adami"], "quick")]
+    assert mm[0]["data"]["run"]["until"] == builtin.CASES["martin-moyce"].quick_until
+    assert all("n_threads" not in p["data"]["solver"] for p in points)
+    with pytest.raises(ValueError, match="^--grid"):
+        suite.suite_points(grid="huge")
+    assert math.isclose(points[0]["d0"], builtin.CASES[points[0]["case"]].d0(points[0]["across"]))
