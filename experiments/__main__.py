@@ -26,6 +26,7 @@ STUDIES = {
     "artefacts": "Figs. 5-7: the wall artefacts measured at the paper's times (reports/artefacts)",
     "calibration": "Figs. 8-10: the front against np and b, and the calibration of b (reports/calibration)",
     "peers": "the reference codes (SPHysics 2D) run side by side with libsph on one case (reports/fidelity)",
+    "suite": "the wall benchmark suite: every built-in case x wall method x resolution, scored (reports/suite)",
     "still_tank": "issue 15: 1 m x 0.5 m of water at rest for 2 s with each wall method: particles lost, RMS "
                   "pressure error against rho g (H - y), spurious speed (reports/still_tank)",
 }
@@ -71,6 +72,13 @@ def build_parser() -> argparse.ArgumentParser:
     from .peers.__main__ import add_arguments as peers_arguments
 
     peers_arguments(p)
+    p = sub.add_parser("suite", help=STUDIES["suite"], description=STUDIES["suite"])
+    p.add_argument("--grid", choices=("quick", "report", "full"), default="report", help="which grid (default: report)")
+    _jobs_threads(p, None, 1)
+    p.add_argument("--store", type=Path, default=None, help="result store (default experiments/runs/suite.sqlite)")
+    p.add_argument("--out", type=Path, default=None, help="report folder (default reports/suite)")
+    p.add_argument("--report-only", action="store_true", help="only write the report from the store")
+
     p = sub.add_parser("still_tank", help=STUDIES["still_tank"], description=STUDIES["still_tank"])
     _jobs_threads(p, 1, 1)
     p.add_argument("--methods", default=None,
@@ -154,7 +162,23 @@ def run_still_tank(args) -> Path:
     return report.write_report(done, args.runs, args.out or report.OUT)
 
 
-RUNNERS = {"martin_moyce": run_martin_moyce, "artefacts": run_artefacts, "calibration": run_calibration,
+def run_suite(args) -> Path:
+    from sphwall.suite import run_suite as run, suite_points
+    from sphwall.sweep import ResultStore
+
+    from . import suite_report as report
+
+    points = suite_points(grid=args.grid)
+    elapsed = None
+    with ResultStore(args.store or report.STORE) as store:
+        if not args.report_only:
+            t0 = time.perf_counter()
+            run(points, store, jobs=args.jobs, threads=args.threads)
+            elapsed = time.perf_counter() - t0
+        return report.write_report(store, args.grid, args.out or report.OUT, elapsed)
+
+
+RUNNERS = {"suite": run_suite, "martin_moyce": run_martin_moyce, "artefacts": run_artefacts, "calibration": run_calibration,
            "peers": run_peers, "still_tank": run_still_tank}
 
 

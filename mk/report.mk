@@ -5,7 +5,8 @@
 #   make report        run what is not run yet (two runs at a time, one thread each),
 #                      then write the reports; after a kill it resumes from the checkpoints:
 #                      Figs. 2-4 (reports/martin_moyce), the wall artefacts of Figs. 5-7
-#                      (reports/artefacts), Figs. 8-10 on the `report` grid (reports/calibration)
+#                      (reports/artefacts), Figs. 8-10 on the `report` grid (reports/calibration),
+#                      the wall benchmark suite on its `report` grid (reports/suite)
 #   make report-full   the same, then Figs. 8-10 on the `full` grid
 #   make report-clean  remove the runs (experiments/runs/): the next `make report` redoes all
 #
@@ -28,6 +29,7 @@ report: setup $(REPORT_STAMP)
 	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments martin_moyce --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
 	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments artefacts --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
 	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments calibration --grid report --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
+	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments suite --grid report --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
 
 # Figs. 8-10 on the full grid (np to 40,000 in the calibration, 80,000 in Fig. 8: about a
 # day of one core); the runs of the smaller grid are in the same store and are not redone.
