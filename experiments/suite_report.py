@@ -66,7 +66,7 @@ def _figure(case: str, results, out: Path) -> str | None:
             c = Case.from_dict(p["data"])
             T = numpy.asarray(r["series"]["t"]) * builtin.lobovsky_time_scale(c)
             rho_g_h = 1000.0 * c.gravity_magnitude() * float(c.info["H"])
-            ax.plot(T, numpy.nan_to_num(numpy.asarray(r["series"]["p_S1"], float)) / rho_g_h, lw=0.8, label=p["wall"])
+            ax.plot(T, numpy.nan_to_num(numpy.asarray(r["series"]["p_S1"], float)) / rho_g_h, lw=0.8, label=_label(p, r))
         ax.set(xlim=(1.5, 7), xlabel="T = t (g/H)^1/2", ylabel="p / (rho g H) at S1 (3 mm)",
                title=f"Lobovsky S1, {finest} across H")
         ax.legend(fontsize=7)
@@ -76,7 +76,7 @@ def _figure(case: str, results, out: Path) -> str | None:
         for p, r in last:
             c = Case.from_dict(p["data"])
             T = numpy.asarray(r["series"]["t"]) * builtin.lobovsky_time_scale(c)
-            ax.plot(T, numpy.asarray(r["series"]["front"]) / float(c.info["H"]), lw=1, label=p["wall"])
+            ax.plot(T, numpy.asarray(r["series"]["front"]) / float(c.info["H"]), lw=1, label=_label(p, r))
         ax.set(xlim=(0, 3), ylim=(0, 3.5), xlabel="T", ylabel="front travel x / H")
         ax.legend(fontsize=7)
     elif case == "martin-moyce":
@@ -87,7 +87,7 @@ def _figure(case: str, results, out: Path) -> str | None:
             c = Case.from_dict(p["data"])
             W = float(c.info["width"])
             T = math.sqrt(2.0) * numpy.asarray(r["series"]["t"]) * math.sqrt(c.gravity_magnitude() / W)
-            ax.plot(T, numpy.asarray(r["series"]["front"]) / W, lw=1, label=p["wall"])
+            ax.plot(T, numpy.asarray(r["series"]["front"]) / W, lw=1, label=_label(p, r))
         ax.set(xlabel="T = n t (g/a)^1/2", ylabel="Z = z / a", title=f"Martin & Moyce n2 = 2, {finest} across H0")
         ax.legend(fontsize=7)
         _error_panel(axes[1], mine, metric)
@@ -96,7 +96,7 @@ def _figure(case: str, results, out: Path) -> str | None:
         for p, r in last:
             c = Case.from_dict(p["data"])
             a = builtin.wave_signal(c, {k: numpy.asarray(v, float) for k, v in r["series"].items()})
-            ax.plot(r["series"]["t"], a, lw=1, label=p["wall"])
+            ax.plot(r["series"]["t"], a, lw=1, label=_label(p, r))
         if last:
             c = Case.from_dict(last[0][0]["data"])
             t = numpy.linspace(0, c.run.until, 400)
@@ -111,7 +111,7 @@ def _figure(case: str, results, out: Path) -> str | None:
         ax = axes[0]
         for p, r in last:
             ax.semilogy(r["series"]["t"], numpy.maximum(numpy.asarray(r["series"]["kinetic"], float), 1e-12), lw=1,
-                        label=p["wall"])
+                        label=_label(p, r))
         ax.set(xlabel="t [s]", ylabel="kinetic energy [J per m]", title=f"still tank, {finest} across H")
         ax.legend(fontsize=7)
         _error_panel(axes[1], mine, metric)
@@ -122,11 +122,15 @@ def _figure(case: str, results, out: Path) -> str | None:
     return name
 
 
+def _label(p, r) -> str:
+    return p["wall"] + ("" if r["status"] == "finished" else f" (blew up at t = {r['t']:.3g} s)")
+
+
 def _error_panel(ax, mine, metric: str) -> None:
     by_wall = defaultdict(list)
     for p, r in mine:
         s = next((s for s in r["scores"] if s["metric"] == metric), None)
-        if s is not None and s["value"] is not None and math.isfinite(s["value"]) and s["value"] != 0:
+        if r["status"] == "finished" and s is not None and s["value"] is not None and math.isfinite(s["value"]) and s["value"] != 0:
             by_wall[p["wall"]].append((p["d0"], abs(s["value"])))
     for wall, pts in by_wall.items():
         pts.sort()

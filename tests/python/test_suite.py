@@ -3,12 +3,18 @@ one short physics check, and `sphwall suite` on a tiny grid through the store.""
 import csv
 import dataclasses
 import math
+import sys
+from pathlib import Path
 
 import pytest
 
 import sphwall
 from sphwall import builtin, cli, suite
 from sphwall.cases import Case
+
+ROOT = Path(__file__).resolve().parents[2]
+if str(ROOT) not in sys.path:  # experiments/ is a package at the project root, not installed
+    sys.path.insert(0, str(ROOT))
 
 
 def test_cases_lists_every_builtin_one_line_each(capsys):
@@ -121,6 +127,15 @@ def test_suite_through_the_store_and_its_scorecard(tiny_grid, tmp_path, capsys):
     assert cli.main(args) == 0
     assert "4 runs: 0 run now, 4 already" in capsys.readouterr().out
     assert (tmp_path / "scorecard.csv").read_text() == before
+    # the report from the same store: tables, a figure per case run
+    from experiments import suite_report
+    from sphwall.sweep import ResultStore
+
+    with ResultStore(tmp_path / "suite.sqlite") as store:
+        out = suite_report.write_report(store, "quick", tmp_path / "report")
+    text = (out / "README.md").read_text()
+    assert "| nondiscrete |" in text and "## lobovsky" in text and "4 of 20 runs stored" in text
+    assert all((out / f"{c}.png").exists() for c in ("hydrostatic", "lobovsky"))
 
 
 def test_suite_points_cover_cases_walls_and_resolutions():
