@@ -484,7 +484,12 @@ class PressureSensor:
     """A pressure sensor on a wall: `at` is a point on a wall segment [m]; the
     pressure is read `inset` [m] from it into the fluid, along that wall's
     normal (None: h, the smoothing length), by Shepard interpolation of the
-    fluid's pressure (sphwall.probes.shepard). series.csv column p_<name> [Pa]."""
+    fluid's pressure (sphwall.probes.shepard). series.csv column p_<name> [Pa].
+    A sensor on the wall itself would read a half-empty kernel; DualSPHysics'
+    dam-break example reads 1.5 h in front of its boundary particles
+    (examples/main/01_DamBreak/CaseDambreak_PointsPressure_Correct.txt against
+    _Incorrect.txt), which, with the particle walls' first row d0/2 behind the
+    wall line here, is 1.3 d0 from the line: about h = 1.2 d0."""
 
     name: str
     at: tuple[float, float]

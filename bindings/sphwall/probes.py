@@ -6,14 +6,19 @@ whichever wall is run. Evaluated with numpy at output rows only.
 Kernel: the library's cubic spline (libsph/src/internal.h sph_spline_f;
 Monaghan & Lattanzio 1985), W = 10/(7 pi h^2) f(r/h) in 2D, support 2h.
 
-- `shepard(points, ...)`: <A>(r) = sum_j A_j V_j W(r - r_j) / sum_j V_j W(r - r_j),
-  V_j = m_j / rho_j (the Shepard-corrected SPH interpolant; Shepard 1968; AQUAgpusph's
-  sensors divide by the same kernel sum, doc/ of sanguinariojoe/aquagpusph,
-  "Sensors"). Exact for a constant field; for a linear field its error is the
+- `shepard(points, ...)`: <A>(r) = sum_j A_j V_j W(r - r_j) / max(gamma, 1/2),
+  gamma = sum_j V_j W(r - r_j), V_j = m_j / rho_j: the Shepard-corrected SPH
+  interpolant (Shepard 1968; AQUAgpusph's sensors divide by the same kernel
+  sum, doc/ of sanguinariojoe/aquagpusph, "Sensors") where the point is in the
+  fluid (gamma >= 1/2), and the plain kernel sum, halved less and less, as it
+  dries: a few splashing particles near a dry sensor do not read as a full
+  pressure, and a dry point reads 0. DualSPHysics' MeasureTool does the same
+  with its kernel-correction limit 0.5 (examples/main/01_DamBreak, `-kclimit:0.5`),
+  where the correction stops at once instead (the reading jumps by 2x). Exact
+  for a constant field in the fluid; for a linear field its error is the
   field's slope times the offset of the kernel-weighted centroid of the
-  neighbours from the point, which is zero in the bulk of a regular lattice
-  and grows where the support is cut (a wall, the free surface). A point with
-  no fluid within 2h reads NaN (dry).
+  neighbours from the point, zero in the bulk of a regular lattice and growing
+  where the support is cut (a wall, the free surface).
 - `colour(points, ...)`: sum_j V_j W(r - r_j), about 1 inside the fluid, 0 in air.
 - `surface_height(x, ...)`: the highest y on the vertical line at x where the
   colour function is 0.5, walked upward in steps of d0/4 and interpolated
@@ -56,13 +61,13 @@ def colour(points, x, y, volume, h: float) -> numpy.ndarray:
     return w.sum(axis=1)
 
 
-def shepard(points, x, y, volume, h: float, *values) -> list[numpy.ndarray]:
+def shepard(points, x, y, volume, h: float, *values, limit: float = 0.5) -> list[numpy.ndarray]:
     """The Shepard interpolant of each of `values` (arrays over the particles) at
-    each point; NaN where no particle is within 2h."""
+    each point, its kernel sum floored at `limit` (see the module's doc); 0 where
+    no particle is within 2h."""
     w, near = _weights(points, x, y, volume, h)
-    total = w.sum(axis=1)
-    with numpy.errstate(invalid="ignore", divide="ignore"):
-        return [numpy.where(total > 0, (w @ numpy.asarray(v, dtype=float)[near]) / total, math.nan) for v in values]
+    total = numpy.maximum(w.sum(axis=1), limit)
+    return [(w @ numpy.asarray(v, dtype=float)[near]) / total for v in values]
 
 
 def surface_height(x0: float, x, y, volume, h: float, d0: float, threshold: float = 0.5) -> float:

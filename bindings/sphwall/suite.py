@@ -6,8 +6,9 @@ through the sweep store (sphwall.sweep: resumable, in parallel), scored.
 
 A point is (case, wall, across): `across` particles over the case's depth
 (Builtin.depth / d0). Its key in the store is a hash of the whole case as
-run (less the thread count), so a changed case is run again and nothing else
-is. `scorecard.csv` has one row a metric of a run:
+run (less the thread count), the library version and the code that measures
+and scores (`scoring_code()`), so a changed case or metric is run again and
+nothing else is. `scorecard.csv` has one row a metric of a run:
 
     case, wall, resolution (across), d0, metric, value, reference, status,
     unit, lost, cpu_s, particle_steps_per_s, run_status
@@ -26,6 +27,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import hashlib
 import math
 import time
 from pathlib import Path
@@ -54,6 +56,16 @@ def _names(field: str, given: Sequence[str] | None, known: Sequence[str], what: 
     return list(dict.fromkeys(given))
 
 
+def scoring_code() -> str:
+    """A hash of the sources that read the sensors and score a run: a store's
+    results measured by other code are not reused."""
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for name in ("probes.py", "scores.py", "builtin.py", "suite.py", "runner.py"):
+        h.update((here / name).read_bytes())
+    return h.hexdigest()[:12]
+
+
 def suite_case(name: str, wall: str, across: int, grid: str) -> Case:
     """The case of one point of the suite."""
     b = builtin(name)
@@ -71,6 +83,7 @@ def suite_points(cases: Sequence[str] | None = None, walls: Sequence[str] | None
         raise ValueError(f"--grid: {grid!r} is not a grid (known: {', '.join(GRIDS)})")
     cases = _names("--cases", cases, list(CASES), "a built-in case")
     walls = _names("--walls", walls, wall_method_names(), "a wall method")
+    code = scoring_code()
     out = []
     for name in cases:
         for across in CASES[name].grids[grid]:
@@ -78,7 +91,8 @@ def suite_points(cases: Sequence[str] | None = None, walls: Sequence[str] | None
                 case = suite_case(name, wall, across, grid)
                 data = case.to_dict()
                 data.get("solver", {}).pop("n_threads", None)
-                out.append({"case": name, "wall": wall, "across": across, "d0": case.d0, "data": data})
+                out.append({"case": name, "wall": wall, "across": across, "d0": case.d0, "scoring": code,
+                            "data": data})
     return out
 
 

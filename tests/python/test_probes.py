@@ -56,7 +56,16 @@ def test_shepard_of_velocity_and_a_dry_point():
     x, y, v = lattice()
     u, w = probes.shepard([[0.4, 0.2], [0.4, 0.9]], x, y, v, H, 3.0 * numpy.ones(x.size), -x)
     assert u[0] == pytest.approx(3.0, rel=1e-12) and w[0] == pytest.approx(-0.4, abs=1e-12)
-    assert math.isnan(u[1]) and math.isnan(w[1])  # no fluid within 2h: dry
+    assert u[1] == 0.0 and w[1] == 0.0  # no fluid within 2h: dry
+
+
+def test_shepard_fades_out_as_the_sensor_dries():
+    # one lone particle: its kernel sum is below 1/2, the reading is the plain kernel sum / 1/2
+    x, y, v = numpy.array([0.0]), numpy.array([0.0]), numpy.array([D0 * D0])
+    r = numpy.array([[0.0, 0.0], [H, 0.0], [1.9 * H, 0.0], [2.1 * H, 0.0]])
+    (p,) = probes.shepard(r, x, y, v, H, numpy.array([1000.0]))
+    expected = 1000.0 * D0 * D0 * probes.kernel(r[:, 0], H) / 0.5
+    assert p == pytest.approx(expected, rel=1e-12) and p[0] < 1000.0 and p[-1] == 0.0
 
 
 def test_colour_is_one_in_the_bulk():
