@@ -181,8 +181,11 @@ def standing_wave(d0: float | None = None, wall: str = "nondiscrete", until: flo
     at every resolution (k A <= 0.16 on the grids: linear theory's period
     holds to a fraction of a per cent). d0 = 0.01 m; run `periods` linear periods. Reference: linear theory,
     omega^2 = g k tanh(k H) (Lamb 1932, art. 228). Metrics: the period from the
-    zero crossings of the mode's amplitude (a least-squares fit of cos(k x) to
-    the surface heights at x = 0.1 L and 0.9 L; target 1 %), its relative
+    zero crossings of the mode's amplitude (a least-squares fit of the tank's
+    first WAVE_MODES_FITTED standing modes cos(j pi x / L) and a mean level to
+    the surface heights at WAVE_PROBES points x_i = (i + 1) L / (WAVE_PROBES + 1):
+    the staircase also starts the higher modes, the third as much as a third
+    of the first, and two probes alone would mix them; target 1 %), its relative
     error, and the damping rate from the decay of its half-period peaks
     (reference: 2 nu k^2 with nu = 1e-6 m^2/s, the viscous decay of a deep-water
     wave, Lamb 1932, art. 348: a floor, not a target)."""
@@ -202,21 +205,30 @@ def standing_wave(d0: float | None = None, wall: str = "nondiscrete", until: flo
         if i == n or heights[i] != heights[start]:
             blocks.append(FluidBlock(lo=(start * d0, 0.0), size=(i * d0 - start * d0, heights[start] * d0)))
             start = i
-    xs = (0.1 * length, 0.9 * length)
+    xs = wave_probe_xs(length)
     case = Case(name="standing-wave", d0=d0, walls=_tank(length, wall_height, b), blocks=blocks,
                 solver=_solver(wall, a, integrator, solver), run=Run(until=until, every=100),
-                probes=Probes(surface=(SurfaceProbe("left", xs[0]), SurfaceProbe("right", xs[1])),
+                probes=Probes(surface=tuple(SurfaceProbe(f"s{i}", x) for i, x in enumerate(xs)),
                               line=(LineProbe("mid", (0.5 * length, 0.1 * depth), (0.5 * length, 0.9 * depth), 5),)),
                 info={"case": "standing-wave", "length": length, "depth": depth, "amplitude": amplitude,
-                      "mode": mode, "k": k, "x_left": xs[0], "x_right": xs[1]})
+                      "mode": mode, "k": k})
     case.validate()
     return _with_every(case, _rows_every(case, period / 200.0))
 
 
+WAVE_PROBES = 10  # surface probes across the tank
+WAVE_MODES_FITTED = 6  # standing modes fitted to them (and a mean level)
+
+
+def wave_probe_xs(length: float) -> list[float]:
+    return [(i + 1) * length / (WAVE_PROBES + 1) for i in range(WAVE_PROBES)]
+
+
 def wave_signal(case: Case, series: dict) -> numpy.ndarray:
     """The mode's amplitude a(t) [m] from the surface probes (scores.mode_amplitude)."""
-    heights = numpy.column_stack([series["eta_left"], series["eta_right"]])
-    return sc.mode_amplitude(heights, [case.info["x_left"], case.info["x_right"]], float(case.info["k"]))
+    L = float(case.info["length"])
+    heights = numpy.column_stack([series[f"eta_s{i}"] for i in range(WAVE_PROBES)])
+    return sc.mode_amplitude(heights, wave_probe_xs(L), math.pi / L, WAVE_MODES_FITTED, int(case.info["mode"]))
 
 
 def score_standing_wave(case: Case, series: dict, sim) -> list[Score]:

@@ -26,8 +26,8 @@ Monaghan & Lattanzio 1985), W = 10/(7 pi h^2) f(r/h) in 2D, support 2h.
   level gauge does with its interpolated mass against its mass limit:
   JDsGaugeItem.cpp, JGaugeSwl::CalculeCpuT and CalculeMassCpu; we use the
   kernel sum of volumes, which is that mass over the particle mass). The walk
-  starts at the lowest fluid below the line; no fluid within 2h of the line
-  reads NaN.
+  starts 4h under the highest fluid near the line (from its lowest fluid if
+  none is wet there); no fluid within 2h of the line reads NaN.
 """
 from __future__ import annotations
 
@@ -77,10 +77,15 @@ def surface_height(x0: float, x, y, volume, h: float, d0: float, threshold: floa
     if not column.any():
         return math.nan
     step = 0.25 * d0
-    ys = numpy.arange(y[column].min(), y[column].max() + 2.0 * h + step, step)
-    c = colour(numpy.column_stack([numpy.full(ys.size, x0), ys]), x, y, volume, h)
-    wet = c >= threshold
-    if not wet.any():
+    top = y[column].max() + 2.0 * h + step
+    # the walk from 4h under the highest particle (cheap); from the lowest if that finds no fluid
+    for start in (max(y[column].min(), top - 6.0 * h - step), y[column].min()):
+        ys = numpy.arange(start, top, step)
+        c = colour(numpy.column_stack([numpy.full(ys.size, x0), ys]), x, y, volume, h)
+        wet = c >= threshold
+        if wet.any():
+            break
+    else:
         return math.nan
     k = int(numpy.flatnonzero(wet)[-1])
     if k + 1 >= ys.size:

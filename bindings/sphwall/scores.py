@@ -109,13 +109,19 @@ def wave_period(t, s) -> tuple[float, float, int]:
     return float(period), delta, int(tc.size - 1)
 
 
-def mode_amplitude(heights: Sequence, xs: Sequence[float], k: float) -> numpy.ndarray:
-    """The standing mode cos(k x)'s amplitude from surface heights at xs (rows: time):
-    least squares a(t) cos(k x_i) + c(t) = eta_i(t), which removes the mean level."""
+def mode_amplitude(heights: Sequence, xs: Sequence[float], k1: float, modes: int = 1,
+                   mode: int = 1) -> numpy.ndarray:
+    """The amplitude of the standing mode cos(mode k1 x) from surface heights at
+    xs (rows: time): least squares c(t) + sum_{j=1..modes} a_j(t) cos(j k1 x_i) =
+    eta_i(t), which removes the mean level and the other modes fitted (needs
+    len(xs) > modes)."""
     heights = numpy.atleast_2d(numpy.asarray(heights, float))
-    basis = numpy.column_stack([numpy.cos(k * numpy.asarray(xs, float)), numpy.ones(len(xs))])
+    xs = numpy.asarray(xs, float)
+    if xs.size <= modes or not 1 <= mode <= modes:
+        raise ValueError(f"modes = {modes}: needs fewer modes than the {xs.size} probes, and mode {mode} among them")
+    basis = numpy.column_stack([numpy.ones(xs.size)] + [numpy.cos(j * k1 * xs) for j in range(1, modes + 1)])
     coef, *_ = numpy.linalg.lstsq(basis, heights.T, rcond=None)
-    return coef[0]
+    return coef[mode]
 
 
 # ----------------------------------------------------------------------------

@@ -34,12 +34,16 @@ def test_wave_period_needs_crossings():
     assert math.isnan(period) and math.isnan(damping)
 
 
-def test_mode_amplitude_removes_the_mean_level_and_the_other_mode():
-    k, xs = math.pi, [0.1, 0.9]
+def test_mode_amplitude_removes_the_mean_level_and_the_other_modes():
+    k, xs = math.pi, builtin.wave_probe_xs(1.0)
     a = numpy.array([0.02, -0.01, 0.0])
-    heights = 0.5 + 0.003 + numpy.outer(a, numpy.cos(k * numpy.array(xs))) + 0.004 * numpy.cos(2 * k * numpy.array(xs))
-    # the second mode is even about the middle: it goes into the mean level with 2 probes
-    assert sc.mode_amplitude(heights, xs, k) == pytest.approx(a, abs=1e-12)
+    x = numpy.array(xs)
+    heights = (0.503 + numpy.outer(a, numpy.cos(k * x)) + 0.004 * numpy.cos(2 * k * x)
+               + numpy.outer(0.3 * a, numpy.cos(3 * k * x)) - 0.002 * numpy.cos(6 * k * x))
+    assert sc.mode_amplitude(heights, xs, k, builtin.WAVE_MODES_FITTED) == pytest.approx(a, abs=1e-12)
+    assert sc.mode_amplitude(heights, xs, k, builtin.WAVE_MODES_FITTED, 3) == pytest.approx(0.3 * a, abs=1e-12)
+    # two probes and one mode take the third mode for the first (the staircase start has both)
+    assert not numpy.allclose(sc.mode_amplitude(heights[:, [0, -1]], [xs[0], xs[-1]], k), a, atol=1e-3)
 
 
 def pulse_band():

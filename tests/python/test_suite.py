@@ -93,8 +93,8 @@ def test_standing_wave_period_against_linear_theory():
     rows = Columns({k: k for k in series_columns(case)})
     assert drive(Start(sim), Plan.of(case.run), row=series_row, rows=rows).status == "finished"
     got = {s.metric: s for s in builtin.score(case, rows.data, sim)}
-    # measured: -1.20 % (the period 1.1677 s against 1.1818 s); bound 2 %. Against deep-water
-    # theory (no tanh(kH)) the same run is +3.2 % off.
+    # measured: -0.98 % (the period 1.1703 s against 1.1818 s); bound 2 %. Against deep-water
+    # theory (no tanh(kH)) the same run is +3.4 % off.
     assert abs(got["period_error"].value) < 0.02
     assert got["damping"].value > 0  # the wave decays
 
