@@ -152,8 +152,8 @@ def write_report(store, grid: str, out: Path = OUT, elapsed_s: float | None = No
     lines = ["# Wall benchmark suite\n",
              f"Every built-in case (`sphwall cases`) with every wall method on the `{grid}` grid, from the "
              "store `experiments/runs/suite.sqlite`, written by `experiments/suite_report.py`:\n",
-             "```", f"python -m experiments suite --grid {grid}        # make report runs this",
-             f"sphwall suite --grid {grid} --out runs/suite         # the same runs, scorecard.csv only", "```\n",
+             "```", f"python -m experiments suite --grid {grid}    # `make report` runs --grid report",
+             f"sphwall suite --grid {grid} --out runs/suite     # the same runs, scorecard.csv only", "```\n",
              f"{len(results)} of {len(points)} runs stored; libsph {version()}. "
              "Resolution is particles across the depth (H / d0; H0 for Martin & Moyce). Every run is one process "
              "on one OpenMP thread; CPU seconds are of that process (a machine shared with other work: rough).\n",
