@@ -41,7 +41,8 @@ def test_run_a_builtin_by_name_writes_its_sensors_and_scores(tmp_path, capsys):
     with open(out / "series.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert {"p_floor", "p_side", "u_mid_0", "v_mid_4", "eta_mid"} <= set(rows[0])
-    assert list(rows[0])[:10] == list(sphwall.runner.SERIES_COLUMNS)  # the old columns first, unchanged
+    n = len(sphwall.runner.SERIES_COLUMNS)
+    assert list(rows[0])[:n] == list(sphwall.runner.SERIES_COLUMNS)  # the old columns first, unchanged
     with open(out / "scores.csv", newline="") as f:
         scores = {r["metric"]: r for r in csv.DictReader(f)}
     assert set(scores) == {"p_rms", "p_rms_wall", "kinetic", "max_speed"}
