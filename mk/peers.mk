@@ -9,8 +9,13 @@
 #                (experiments/runs/peers/). Without SPHYSICS2D_SRC, or
 #                without gfortran, SPHysics is not run, the report says why
 #                and keeps its last measured figures.
-#                DUALSPHYSICS_SRC (a DualSPHysics tree) is only checked: the
-#                report says what it lacks to run (its GenCase is a binary).
+#                DUALSPHYSICS_SRC (a DualSPHysics tree, e.g. an export of
+#                https://github.com/DualSPHysics/DualSPHysics): its CPU solver
+#                is built by its Makefile_cpu under build/peers/dualsphysics/
+#                (Chrono, WaveGen, MoorDyn+ off; g++ needed) and run on the
+#                case written without GenCase (experiments/peers/dualsphysics.py),
+#                DBC and mDBC, on 1 and 2 threads. Without it the report keeps
+#                DualSPHysics' last figures.
 #   make peers-clean  remove the peers' runs and builds: the next `make peers` redoes all
 
 .PHONY: peers peers-clean

@@ -14,16 +14,18 @@ from __future__ import annotations
 
 import json
 import time
+
+import numpy as np
 from dataclasses import dataclass
 from pathlib import Path
 
 from .. import folder_runs
 from . import series
-from .case import WALLS, PeerCase
+from .case import PEER_WALLS, WALLS, PeerCase
 
 RUNS = folder_runs.RUNS / "peers"
 BUILD = folder_runs.ROOT / "build" / "peers"
-SIDES = ("sphysics2d", "libsph")
+SIDES = ("sphysics2d", "dualsphysics", "libsph")
 
 
 @dataclass(frozen=True)
@@ -65,7 +67,7 @@ def specs(sides=SIDES, walls=WALLS, variants=None) -> list[Spec]:
         for s in sides:
             if s == "libsph":
                 out += [Spec(s, w, v.name) for v in variants_for(w, variants)]
-            else:
+            elif w in PEER_WALLS[s]:
                 out.append(Spec(s, w))
     return out
 
@@ -143,6 +145,11 @@ def run(spec: Spec, case: PeerCase, root: Path = RUNS, *, sources: dict | None =
         rows, info = libsph_side.run(case, spec.wall, n_threads=n_threads,
                                      variant=libsph_side.VARIANTS[spec.variant or "defaults"])
         info["wall_s"] = time.perf_counter() - t0
+        if spec.variant == "as-dualsphysics":  # DualSPHysics is timed on 1 and 2 threads: so is libsph here
+            t0 = time.perf_counter()
+            rows2, _ = libsph_side.run(case, spec.wall, n_threads=2, variant=libsph_side.VARIANTS[spec.variant])
+            info["wall_s_2threads"] = time.perf_counter() - t0
+            info["same_on_2threads"] = all(a["Z"] == b["Z"] and a["total"] == b["total"] for a, b in zip(rows, rows2))
         info.update(folder_runs.source_state())
     elif spec.side == "sphysics2d":
         from . import sphysics2d as sph
@@ -164,6 +171,17 @@ def run(spec: Spec, case: PeerCase, root: Path = RUNS, *, sources: dict | None =
         info["source"] = str(src)
         info["tree_sha"] = sph.tree_sha(src)
         info["case_dir"] = str(prep.case_dir)  # PART files kept there (build/, ignored): re-readable
+    elif spec.side == "dualsphysics":
+        from . import dualsphysics as dsph
+
+        src = dsph.find_source(sources.get("dualsphysics"))
+        rows, info = dsph.run(case, spec.wall, src, BUILD, n_threads=1, log=log)
+        # the same run on two threads: its time to solution, and whether its front is the same
+        rows2, info2 = dsph.run(case, spec.wall, src, BUILD, n_threads=2, log=log)
+        info["wall_s_2threads"], info["steps_2threads"] = info2["wall_s"], info2["steps"]
+        info["status_2threads"] = info2["status"]
+        info["rms_Z_1v2threads"] = series.rms_between({k: np.array([r[k] for r in rows2]) for k in ("t", "Z")},
+                                                      {k: np.array([r[k] for r in rows]) for k in ("t", "Z")})
     else:
         raise ValueError(f"side {spec.side!r}: known sides are {', '.join(SIDES)}")
     series.write(out / "series.csv", rows)

@@ -19,7 +19,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sphysics2d-src", default=None,
                    help=f"SPHysics 2D source tree (default ${SPHYSICS2D_ENV}); without one it is not run")
     p.add_argument("--dualsphysics-src", default=None,
-                   help="DualSPHysics source tree (default $DUALSPHYSICS_SRC): only checked, see the report")
+                   help="DualSPHysics source tree (default $DUALSPHYSICS_SRC); without one it is not run")
     p.add_argument("--sides", default=",".join(SIDES), help=f"which codes, comma-separated (default {','.join(SIDES)})")
     p.add_argument("--walls", default=",".join(WALLS), help=f"which walls (default {','.join(WALLS)})")
     p.add_argument("--variants", default=",".join(VARIANTS),
@@ -49,7 +49,7 @@ def main_args(args, argv_text: str = "") -> Path:
         raise SystemExit(f"--until {args.until}: must be > 0")
     cases = [dataclasses.replace(CASES[n], until=args.until) for n in names]
     unavailable: dict[str, str] = {}
-    sources = {"sphysics2d": args.sphysics2d_src}
+    sources = {"sphysics2d": args.sphysics2d_src, "dualsphysics": args.dualsphysics_src}
     if not args.report_only:
         os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
         for case in cases:
@@ -71,8 +71,11 @@ def main_args(args, argv_text: str = "") -> Path:
             unavailable["sphysics2d"] = str(e)
     from . import dualsphysics, report
 
-    unavailable["dualsphysics"] = dualsphysics.status(args.dualsphysics_src)
-    print(unavailable["dualsphysics"], file=sys.stderr)
+    if "dualsphysics" in sides and "dualsphysics" not in unavailable:
+        why = dualsphysics.status(args.dualsphysics_src)  # said in the report even when only the report is written
+        if why:
+            unavailable["dualsphysics"] = why
+            print(why, file=sys.stderr)
 
     return report.write_report(cases, args.runs, args.out or report.OUT, sides=sides, variants=variants,
                                unavailable=unavailable,

@@ -23,7 +23,9 @@ from dataclasses import asdict, dataclass, field
 
 G = 9.81  # SPHysics' g (SPHYSICSgen_2D.f main program, SPHYSICS_2D.f) and libsph's default
 W0 = 0.05715  # column width a = 2.25 in [m], as sphwall.cases.MM_WIDTH
-WALLS = ("repulsive", "dynamic")
+WALLS = ("repulsive", "dynamic", "mdbc")
+# the walls each reference code runs (libsph runs each with its variants, libsph_side.Variant.walls)
+PEER_WALLS = {"sphysics2d": ("repulsive", "dynamic"), "dualsphysics": ("dynamic", "mdbc")}
 
 # SPHysics' names for its two particle walls (SPHYSICSgen_2D.f: IBC = 1 Monaghan & Kos, 2 Dalrymple & Knio)
 SPHYSICS_IBC = {"repulsive": 1, "dynamic": 2}

@@ -17,7 +17,7 @@ import re
 from dataclasses import dataclass, field
 
 from . import series
-from .case import WALLS, PeerCase
+from .case import PEER_WALLS, WALLS, PeerCase
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,7 @@ class Variant:
     label: str
     solver: dict = field(default_factory=dict)
     wall_params: dict = field(default_factory=dict)  # wall -> {parameter: value}
-    walls: tuple = WALLS  # the walls it is run with
+    walls: tuple = PEER_WALLS["sphysics2d"]  # the walls it is run with
     removes: tuple = ()
 
     def key(self, wall: str) -> dict:
@@ -59,6 +59,12 @@ VARIANTS = {v.name: v for v in (
     Variant("as-sphysics-nofloor", "as SPHysics and dynamic rho_min = none", solver=_AS_SPHYSICS,
             wall_params={"dynamic": {"rho_min": "none"}}, walls=("dynamic",),
             removes=("equation of state", "XSPH", "initial density", "dynamic wall density floor")),
+    # DualSPHysics' settings (dualsphysics.py): Tait gamma 7 (JSph: CteB, Gamma), symplectic (StepAlgorithm 2),
+    # no Shepard filter (5.4 has none), no XSPH, no density diffusion (DensityDT 0); mDBC vel0 and the DBC floor
+    # rho0 are libsph's defaults already (wall_mdbc.c, wall_dynamic.c)
+    Variant("as-dualsphysics", "as DualSPHysics: eos = tait, symplectic, no Shepard filter",
+            solver={"eos": "tait", "tait_gamma": 7.0, "integrator": "symplectic", "shepard_every": 0},
+            walls=("dynamic", "mdbc"), removes=("equation of state", "initial density")),
 )}
 
 
@@ -78,10 +84,11 @@ def build(case: PeerCase, wall: str, variant: Variant = VARIANTS["defaults"]):
     extra = dict(variant.solver)
     if variant.wall_params.get(wall):
         extra[wall] = dict(variant.wall_params[wall])
-    return sphwall.martin_moyce(n2=case.n2, np=case.particles, wall=wall, sound_speed=case.sound_speed,
-                                h_over_d0=case.h_over_d0, viscosity=case.viscosity, shepard_every=case.shepard_every,
-                                diffusion=0.0, integrator="verlet", until=case.until, tank_length=case.tank_length,
-                                wall_height=case.wall_heights * case.height, **visc, **extra)
+    kw = {"sound_speed": case.sound_speed, "h_over_d0": case.h_over_d0, "viscosity": case.viscosity,
+          "shepard_every": case.shepard_every, "diffusion": 0.0, "integrator": "verlet", **visc}
+    kw.update(extra)  # the variant's settings win (as-dualsphysics: symplectic, no Shepard)
+    return sphwall.martin_moyce(n2=case.n2, np=case.particles, wall=wall, until=case.until,
+                                tank_length=case.tank_length, wall_height=case.wall_heights * case.height, **kw)
 
 
 def run(case: PeerCase, wall: str, n_threads: int = 1, variant: Variant = VARIANTS["defaults"]

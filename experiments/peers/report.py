@@ -22,14 +22,15 @@ import numpy as np
 
 from .. import folder_runs
 from . import RUNS, Spec, folder, load, same_run, series, specs
-from .case import WALLS, Differences, PeerCase
+from .case import PEER_WALLS, WALLS, Differences, PeerCase
 from .libsph_side import VARIANTS
 
 OUT = folder_runs.ROOT / "reports" / "fidelity"
 LABELS = {"sphysics2d": "SPHysics 2D", "libsph": "libsph", "dualsphysics": "DualSPHysics", "pysph": "PySPH"}
-COLOURS = {"sphysics2d": "black", "libsph": "tab:red"}
+COLOURS = {"sphysics2d": "black", "dualsphysics": "tab:brown", "libsph": "tab:red"}
 VARIANT_COLOURS = {"defaults": "tab:red", "tait-xsph": "tab:orange", "as-sphysics": "tab:green",
-                   "as-sphysics-nofloor": "tab:purple", "as-sphysics-cfl0.17": "tab:cyan"}
+                   "as-sphysics-nofloor": "tab:purple", "as-sphysics-cfl0.17": "tab:cyan",
+                   "as-dualsphysics": "tab:olive"}
 
 
 def _label(spec: Spec) -> str:
@@ -145,7 +146,7 @@ def figures(case: PeerCase, got: dict, out: Path, variants=None) -> None:
         for k, (sid, label, T, Z) in enumerate(refs):
             keep = T <= T_end
             az.plot(T[keep], Z[keep], "os"[k % 2], mfc="none", color="tab:blue", label=label)
-        for spec in specs(("sphysics2d", "libsph"), (wall,), variants):
+        for spec in specs(("sphysics2d", "dualsphysics", "libsph"), (wall,), variants):
             g = got.get(spec.name)
             if g is None:
                 continue
@@ -174,7 +175,7 @@ def figures(case: PeerCase, got: dict, out: Path, variants=None) -> None:
     fig, axes = plt.subplots(1, len(WALLS), figsize=(5.5 * len(WALLS), 3.8), squeeze=False)
     for j, wall in enumerate(WALLS):
         ax = axes[0][j]
-        for spec in specs(("sphysics2d", "libsph"), (wall,), variants):
+        for spec in specs(("sphysics2d", "dualsphysics", "libsph"), (wall,), variants):
             g = got.get(spec.name)
             if g is None:
                 continue
@@ -190,7 +191,70 @@ def figures(case: PeerCase, got: dict, out: Path, variants=None) -> None:
     plt.close(fig)
 
 
-def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, sides=("sphysics2d", "libsph"),
+def dsph_summary(case: PeerCase, got: dict, variants=None) -> list[dict]:
+    """DualSPHysics' runs (DBC, mDBC) and libsph's on the same walls: RMS Z_libsph - Z_DSPH at
+    DualSPHysics' rows, losses, steps, time to solution on 1 and 2 threads."""
+    rows = []
+    for wall in PEER_WALLS["dualsphysics"]:
+        theirs = got.get(Spec("dualsphysics", wall).name)
+        for spec in specs(("dualsphysics", "libsph"), (wall,), variants):
+            g = got.get(spec.name)
+            if g is None:
+                continue
+            s, r = g["series"], g["result"]
+            row = {"wall": wall, "label": _label(spec), "side": spec.side, "status": r["status"],
+                   "stopped": _stopped(r, case) if spec.side == "libsph" else "", "message": r.get("message", ""),
+                   "steps": r["steps"], "t_end": s["t"][-1], "Z1": series.at_T(s, 1.0), "Z_end": s["Z"][-1],
+                   "lost_box": int(s["lost_box"].max()), "lost_line": int(s["lost_line"].max()),
+                   "first_loss": series.first_loss(s, "lost_line"), "e": series.energy_drift(s),
+                   "wall_s": r.get("wall_s"), "wall_s_2": r.get("wall_s_2threads"),
+                   "same_2": r.get("same_on_2threads"), "rms_1v2": r.get("rms_Z_1v2threads"),
+                   "date": r["date"], "kept": g["kept"], "code": r.get("commit", "unknown"),
+                   "build_s": r.get("build_s")}
+            if spec.side == "libsph" and theirs is not None:
+                row["rms_vs_dsph"] = series.rms_between(s, theirs["series"], "Z", case.until)
+                row["rms_H_vs_dsph"] = series.rms_between(s, theirs["series"], "H_off3", case.until)
+            rows.append(row)
+    return rows
+
+
+def dsph_section(case: PeerCase, rows: list[dict]) -> list[str]:
+    if not rows:
+        return []
+    L = [f"### Case `{case.name}`: DualSPHysics beside libsph", "",
+         "DualSPHysics 5.4 CPU, built from source by its Makefile_cpu (Chrono, wave generation and MoorDyn+ "
+         "off), on a case written without GenCase (experiments/peers/dualsphysics.py: libsph's initial particles, "
+         "GenCase's boundary layout, mDBC normals to the boundary limit): "
+         + case.settings().split(", Verlet")[0] + ", Tait gamma 7, symplectic, no Shepard filter, no density "
+         "diffusion (DensityDT 0), no shifting, CFL 0.2, mDBC slip mode vel0. libsph `as-dualsphysics` has the "
+         "same; its `dynamic` wall has SPHysics' two staggered rows where DualSPHysics' DBC has GenCase's square "
+         "rows, and the time step rules differ (DualSPHysics: JSphCpu::DtVariable; libsph: its cfl rule).", "",
+         "| wall | code | status | steps | t end [s] | Z(T=1) | Z end | RMS Z_libsph − Z_DSPH | RMS ΔH_off3 vs DSPH "
+         "| lost box / line (first, s) | energy: max rise / end [%] | wall time 1 / 2 threads [s] "
+         "| 2 threads same? | run date, code |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lost = f"{r['lost_box']} / {r['lost_line']}" + (f" ({r['first_loss']:.3f})" if math.isfinite(
+            r["first_loss"]) else "")
+        status = r["status"] + (f": {r['stopped']}" if r["stopped"] else (f": {r['message']}" if r["message"]
+                                                                          else ""))
+        same = ("yes" if r["same_2"] else "no") if r["same_2"] is not None else (
+            f"RMS ΔZ {r['rms_1v2']:.2g}" if r["rms_1v2"] is not None else "—")
+        code = str(r["code"])[:10] + (" (kept)" if r["kept"] else "")
+        L.append(f"| {r['wall']} | {r['label']} | {status} | {r['steps']} | {r['t_end']:.4f} | {_fmt(r['Z1'])} | "
+                 f"{_fmt(r['Z_end'])} | {_fmt(r.get('rms_vs_dsph'))} | {_fmt(r.get('rms_H_vs_dsph'))} | {lost} | "
+                 f"{r['e'][0]:+.2f} / {r['e'][1]:+.2f} | {_fmt(r['wall_s'], '.1f')} / {_fmt(r['wall_s_2'], '.1f')} | "
+                 f"{same} | {r['date']}, {code} |")
+    b = [r["build_s"] for r in rows if r.get("build_s")]
+    if b:
+        L += ["", f"DualSPHysics' build (make -f Makefile_cpu -j2 here): {b[0]:.0f} s."]
+    L += ["", "RMS Z_libsph − Z_DSPH: at DualSPHysics' rows, libsph interpolated in t, over the time both cover. "
+          "DualSPHysics' lost: particles it excluded (left the domain, or density outside 700..1300: "
+          "RhopOutMin/Max), missing from its Part files, counted both ways. \"2 threads same?\": libsph, the "
+          "series on 2 threads identical to that on 1; DualSPHysics, the RMS of Z(2 threads) − Z(1 thread).", ""]
+    return L
+
+
+def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, sides=("sphysics2d", "dualsphysics", "libsph"),
                  variants=None, unavailable: dict[str, str] | None = None, command: str = "") -> Path:
     out.mkdir(parents=True, exist_ok=True)
     unavailable = unavailable or {}
@@ -198,7 +262,7 @@ def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, s
     for case in cases:
         got = gather(case, root, out, sides, variants)
         figures(case, got, out, variants)
-        per_case.append((case, summary(case, got, variants)))
+        per_case.append((case, summary(case, got, variants), dsph_summary(case, got, variants)))
     L = ["# Reference codes side by side with libsph (issue 14)", "",
          "Made by `" + (command or "python -m experiments peers") + "` (`make peers` with SPHYSICS2D_SRC set); "
          "every number below comes from the runs (experiments/runs/peers/, copied to series/ and results/ "
@@ -253,12 +317,12 @@ def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, s
             name = LABELS.get(side, side)
             why = why.replace("\n", " ").strip()
             why = why[len(name) + 2:] if why.startswith(name + ": ") else why
-            kept = any(r["side"] == side and r["kept"] for _, rows in per_case for r in rows)
+            kept = any(r["side"] == side and r["kept"] for _, rows, drows in per_case for r in rows + drows)
             L.append(f"- **{name}**: " + why.rstrip(".") + "." + (
                 " The figures below for it are those of its last run (date and commit in the tables)."
                 if kept else " No earlier figures of it are kept."))
         L.append("")
-    for case, rows in per_case:
+    for case, rows, drows in per_case:
         L += [f"## Case `{case.name}`", "", "Both sides: " + case.settings() + ".", "",
               "| wall | code | status | steps | t end [s] | Z(T=1) | RMS ΔZ vs LS-PINN T2 (pts) "
               "| RMS Z_libsph − Z_SPHysics | RMS ΔH_off3 / ΔH_wall vs SPHysics | gap at 0.08 s, mean / max [d0] "
@@ -290,6 +354,7 @@ def write_report(cases: list[PeerCase], root: Path = RUNS, out: Path = OUT, *, s
                      f"{_fmt(r.get('rms_gap_vs_sphysics'), '.2f')} | {lost} | {energy} | {_fmt(r['e_wall_max'], '.2f')} | {wall} | {r['date']}, {code} |")
         if not rows:
             L.append("| (no finished runs) |" + " |" * 15)
+        L += [""] + dsph_section(case, drows)
         L += ["", f"![fronts and heights, case {case.name}](fronts_{case.name}.png)", "",
               f"![energy, case {case.name}](energy_{case.name}.png)", ""]
     L += ["RMS ΔZ vs LS-PINN T2: against the 15-point n2 = 2 front of experiments/reference.py "

@@ -382,3 +382,199 @@ def test_libsph_repulsive_series_counts_the_walls_potential():
     assert d.wall > 0.0  # the column presses on the floor: the wall holds energy
     assert rows[-1]["wall"] == pytest.approx(d.wall, rel=1e-9)
     assert rows[-1]["total"] == pytest.approx(d.total, rel=1e-9)  # total includes the wall's potential
+
+
+# ----------------------------------------------------------------------------
+# DualSPHysics: the case written without GenCase, its binary format, its output
+
+from experiments.peers import dualsphysics as dsph  # noqa: E402
+from experiments.peers import jbinarydata as jbd  # noqa: E402
+
+
+def _synthetic_item():
+    root = jbd.Item("JPartDataBi4")
+    root.set("Npiece", "uint", 1).set("CaseName", "text", "Case").set("Data2d", "bool", True)
+    root.set("H", "double", 0.0014867).set("CaseNp", "ullong", 7).set("PeriMode", "int", -3)
+    root.set("CasePosMin", "double3", (-0.5, 0.0, 1.25)).set("Scale", "float", 0.25)
+    part = jbd.Item("PART_0003")
+    part.set("TimeStep", "double", 0.0075).set("Step", "uint", 321)
+    rng = np.random.default_rng(7)
+    part.array("Idp", "uint", np.arange(7, dtype=np.uint32))
+    part.array("Posd", "double3", rng.normal(size=(7, 3)))
+    part.array("Vel", "float3", rng.normal(size=(7, 3)))
+    part.array("Rhop", "float", 1000 + rng.normal(size=7))
+    root.items.append(part)
+    return root
+
+
+def test_jbinarydata_round_trip(tmp_path):
+    root = _synthetic_item()
+    jbd.write(tmp_path / "a.bi4", root)
+    back = jbd.read(tmp_path / "a.bi4", "JPartDataBi4")
+    assert back.name == "JPartDataBi4" and [i.name for i in back.items] == ["PART_0003"]
+    for k, (kind, v) in root.values.items():
+        assert back.values[k][0] == kind
+        assert back.values[k][1] == pytest.approx(v) if kind != "text" else back.values[k][1] == v
+    part, got = root.items[0], back.items[0]
+    assert got.value("Step") == 321 and got.value("TimeStep") == 0.0075
+    for k, (kind, a) in part.arrays.items():
+        assert got.arrays[k][0] == kind
+        np.testing.assert_array_equal(got.get_array(k), a)  # bit for bit: float3 stays float32
+    with pytest.raises(jbd.FormatError, match="file code 'JPartDataBi4', expected 'JPartOutBi4Save'"):
+        jbd.read(tmp_path / "a.bi4", "JPartOutBi4Save")
+
+
+def test_jbinarydata_layout_is_dualsphysics_own(tmp_path):
+    """The bytes where JBinaryData.cpp puts them: MakeFileHead's 64-byte header, then InItem:
+    the definition's size, "\\nITEM\\n", the name, hide flags, formats, counts, the values' size."""
+    it = jbd.Item("JPartDataBi4").set("Npiece", "uint", 1)
+    jbd.write(tmp_path / "b.bi4", it)
+    b = (tmp_path / "b.bi4").read_bytes()
+    assert b[:21] == b"#FileJBD JPartDataBi4" and b[21:58] == b" " * 37 and b[58:60] == b"\n\0"
+    assert b[60:64] == b"\0\0\0\0"  # little-endian, 32-bit sizes
+    u32 = lambda at: int.from_bytes(b[at:at + 4], "little")  # noqa: E731
+    at = 64
+    size_def = u32(at)
+    assert u32(at + 4) == 6 and b[at + 8:at + 14] == b"\nITEM\n"
+    assert u32(at + 14) == 12 and b[at + 18:at + 30] == b"JPartDataBi4"
+    assert b[at + 30:at + 38] == b"\0" * 8  # hide, hidevalues
+    end_def = at + 4 + size_def
+    narrays, nitems, svalues = u32(end_def - 12), u32(end_def - 8), u32(end_def - 4)
+    assert (narrays, nitems) == (0, 0)
+    values = b[end_def:]
+    assert len(values) == svalues and values[4:11] == b"\nVALUES" and int.from_bytes(values[11:15], "little") == 1
+    # one value: name, type DatUint = 8, the number
+    assert values[15:25] == (6).to_bytes(4, "little") + b"Npiece" and values[25:29] == (8).to_bytes(4, "little")
+    assert int.from_bytes(values[29:33], "little") == 1 and len(values) == 33
+
+
+def test_jbinarydata_refuses_what_it_cannot_read(tmp_path):
+    (tmp_path / "x.bi4").write_bytes(b"not a JBinaryData file at all" * 3)
+    with pytest.raises(jbd.FormatError, match="no '#FileJBD ' header"):
+        jbd.read(tmp_path / "x.bi4")
+    jbd.write(tmp_path / "t.bi4", _synthetic_item())
+    (tmp_path / "t2.bi4").write_bytes((tmp_path / "t.bi4").read_bytes()[:200])
+    with pytest.raises(jbd.FormatError, match="truncated"):
+        jbd.read(tmp_path / "t2.bi4")
+    with pytest.raises(ValueError, match="shape"):
+        jbd.Item("x").array("Pos", "double3", np.zeros(5))
+
+
+@pytest.fixture(scope="module")
+def dsph_parts():
+    return {w: dsph.particles(CASE, w) for w in dsph.WALLS}
+
+
+def test_dualsphysics_xml_key_values(dsph_parts):
+    import xml.etree.ElementTree as ET
+
+    for wall, boundary in (("dynamic", "1"), ("mdbc", "2")):
+        p = dsph_parts[wall]
+        root = ET.fromstring(dsph.case_xml(CASE, wall, p))
+        c = root.find("execution/constants")
+        val = lambda k: float(c.find(k).get("value"))  # noqa: E731
+        assert c.find("data2d").get("value") == "true" and float(c.find("gravity").get("z")) == -9.81
+        assert val("dp") == pytest.approx(0.001143) and val("h") == pytest.approx(0.92 * math.sqrt(2) * 0.001143)
+        assert val("gamma") == 7 and val("rhop0") == 1000
+        assert math.sqrt(7 * val("b") / 1000) == pytest.approx(CASE.sound_speed)  # c0 = sqrt(gamma B / rho0)
+        assert val("massfluid") == pytest.approx(1000 * 0.001143 ** 2) == val("massbound")
+        prm = {e.get("key"): e.get("value") for e in root.find("execution/parameters")}
+        assert prm["Kernel"] == "1" and prm["StepAlgorithm"] == "2" and prm["Boundary"] == boundary
+        assert float(prm["Visco"]) == 0.1 and prm["ViscoTreatment"] == "1" and prm["DensityDT"] == "0"
+        assert float(prm["TimeMax"]) == CASE.until and float(prm["TimeOut"]) == CASE.out_every
+        assert (prm.get("SlipMode") == "1") == (wall == "mdbc")
+        parts = root.find("execution/particles")
+        assert int(parts.get("np")) == p.n and int(parts.get("nb")) == int(parts.get("nbf")) == p.nbound
+        assert int(parts.find("fluid").get("count")) == 5000 and int(parts.find("fluid").get("begin")) == p.nbound
+
+
+def test_dualsphysics_particles_are_gencases_layout(dsph_parts):
+    d = CASE.d0
+    p = dsph_parts["mdbc"]
+    fluid, bound = p.pos[p.nbound:], p.pos[:p.nbound]
+    assert fluid.shape[0] == 5000 and np.all(p.pos[:, 1] == 0)
+    assert fluid[:, 0].min() == pytest.approx(0.5 * d) and fluid[:, 2].min() == pytest.approx(0.5 * d)
+    # boundary rows d0 apart from d0/2 behind the wall lines, enough of them for the kernel's 2h
+    floor_rows = np.unique(np.round(bound[bound[:, 2] < 0, 2] / d, 6))
+    assert floor_rows.max() == -0.5 and np.all(np.diff(floor_rows) == pytest.approx(1.0))
+    assert -floor_rows.min() + 0.5 >= 2 * CASE.h_over_d0
+    # normals: to the boundary limit; the floor's first row d0/2 straight up; a corner one at the corner
+    n = p.normals
+    first = np.isclose(bound[:, 2], -0.5 * d) & (bound[:, 0] > 0) & (bound[:, 0] < CASE.tank_length)
+    np.testing.assert_allclose(n[first], np.tile([0.0, 0.0, 0.5 * d], (first.sum(), 1)), atol=1e-12)
+    corner = np.isclose(bound[:, 0], -0.5 * d) & np.isclose(bound[:, 2], -0.5 * d)
+    np.testing.assert_allclose(n[corner], [[0.5 * d, 0.0, 0.5 * d]], atol=1e-12)
+    assert np.all(np.linalg.norm(n, axis=1) > 0)  # none null (JSph::ConfigBoundNormals warns of those)
+    # the initial density: hydrostatic Tait in the fluid, rho0 in the wall
+    assert np.all(p.rho[:p.nbound] == 1000.0) and p.rho[p.nbound:].max() > 1000.0
+    assert dsph_parts["dynamic"].normals is None
+
+
+def test_dualsphysics_case_bi4_holds_what_jpartsload4_reads(tmp_path, dsph_parts):
+    p = dsph_parts["mdbc"]
+    jbd.write(tmp_path / "Case.bi4", dsph.case_bi4(CASE, p, "Case"))
+    root = jbd.read(tmp_path / "Case.bi4", "JPartDataBi4")
+    for k in ("Piece", "Npiece", "Data2d", "Data2dPosY", "CaseNp", "CaseNfixed", "CaseNmoving", "CaseNfloat",
+              "CaseNfluid", "CasePosMin", "CasePosMax", "MapPosMin", "MapPosMax", "PeriMode", "H", "Dp"):
+        assert k in root.values, k
+    assert root.value("CaseNp") == p.n and root.value("CaseNfluid") == 5000
+    part = root.item("PART_0000")
+    assert part.value("Npok") == p.n
+    np.testing.assert_array_equal(part.get_array("Idp"), np.arange(p.n))
+    np.testing.assert_array_equal(part.get_array("Posd"), p.pos)
+    assert part.get_array("BoundNor").shape == (p.nbound, 3)
+
+
+def _fake_output(folder: Path, case, p, nout_last: int):
+    """Part files as JSph::SavePartData writes them: the particles still in the domain."""
+    data = folder / "out" / "data"
+    data.mkdir(parents=True)
+    for k, t in enumerate((0.0, case.out_every)):
+        root = dsph.case_bi4(case, p, "Case")
+        part = root.items[0]
+        keep = np.arange(p.n - (nout_last if k else 0))
+        part.name = f"PART_{k:04d}"
+        part.set("TimeStep", "double", t).set("Step", "uint", 10 * k).set("Nout", "uint", nout_last if k else 0)
+        part.set("Npok", "uint", keep.size)
+        part.arrays = {}
+        part.array("Idp", "uint", keep).array("Posd", "double3", p.pos[keep]).array("Vel", "float3", p.vel[keep])
+        part.array("Rhop", "float", p.rho[keep])
+        jbd.write(data / f"Part_{k:04d}.bi4", root)
+
+
+def test_dualsphysics_read_series_counts_excluded_particles(tmp_path, dsph_parts):
+    p = dsph_parts["dynamic"]
+    _fake_output(tmp_path, CASE, p, nout_last=3)
+    rows, info = dsph.read_series(CASE, tmp_path)
+    assert [r["step"] for r in rows] == [0, 10] and rows[1]["t"] == pytest.approx(CASE.out_every)
+    assert rows[0]["lost_box"] == 0 and rows[1]["lost_box"] == 3 and rows[1]["lost_line"] == 3
+    assert info["excluded"] == 3 and info["fluid"] == 5000
+    assert rows[0]["Z"] == pytest.approx(1.0 - 0.5 / 50) and rows[0]["kinetic"] == 0.0
+    assert rows[0]["compressive"] > 0  # Tait's e(rho) of the hydrostatic column
+
+
+def test_dualsphysics_status_without_a_tree(tmp_path, monkeypatch):
+    monkeypatch.delenv("DUALSPHYSICS_SRC", raising=False)
+    assert "DUALSPHYSICS_SRC" in dsph.status() and "no source tree" in dsph.status()
+    assert "is not a DualSPHysics tree" in dsph.status(tmp_path)
+    with pytest.raises(sph.PeerUnavailable, match="Makefile_cpu"):
+        dsph.check(tmp_path)
+
+
+def test_dualsphysics_make_command_disables_the_missing_libraries():
+    cmd = dsph.make_command("g++", Path("/tmp/bin"), 2)
+    assert cmd[:3] == ["make", "-f", "Makefile_cpu"]
+    assert {"COMPILE_CHRONO=NO", "COMPILE_WAVEGEN=NO", "COMPILE_MOORDYNPLUS=NO", "EXECS_DIRECTORY=/tmp/bin"} <= set(cmd)
+
+
+@pytest.mark.skipif(not os.environ.get("DUALSPHYSICS_SRC") or shutil.which("g++") is None,
+                    reason="needs DUALSPHYSICS_SRC (a DualSPHysics tree) and g++")
+def test_dualsphysics_runs_the_hand_written_case(tmp_path):
+    import dataclasses
+
+    case = dataclasses.replace(CASE, until=0.005)
+    src = dsph.find_source()
+    rows, info = dsph.run(case, "mdbc", src, Path(os.environ.get("SPHWALL_PEERS_BUILD", ROOT / "build" / "peers")))
+    assert info["status"] == "ok", info
+    assert rows[-1]["t"] == pytest.approx(0.005, abs=1e-6) and info["excluded"] == 0
+    assert rows[-1]["Z"] > rows[0]["Z"]  # the column has started to spread
