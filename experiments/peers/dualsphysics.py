@@ -347,6 +347,7 @@ def write_case(case: PeerCase, wall: str, folder: Path, casename: str = "Case") 
 def run_solver(exe: Path, folder: Path, n_threads: int = 1, casename: str = "Case",
                timeout: float | None = None) -> dict:
     """Run the solver on folder/<casename> into folder/out; wall time of the whole run."""
+    folder, exe = folder.resolve(), exe.resolve()  # the solver runs in `folder`
     out = folder / "out"
     if out.exists():
         shutil.rmtree(out)
