@@ -209,7 +209,10 @@ def dsph_summary(case: PeerCase, got: dict, variants=None) -> list[dict]:
                    "first_loss": series.first_loss(s, "lost_line"), "e": series.energy_drift(s),
                    "wall_s": r.get("wall_s"), "wall_s_2": r.get("wall_s_2threads"),
                    "same_2": r.get("same_on_2threads"), "rms_1v2": r.get("rms_Z_1v2threads"),
-                   "date": r["date"], "kept": g["kept"], "code": r.get("commit", "unknown"),
+                   "date": r["date"], "kept": g["kept"],
+                   # an exported tree has no commit: its sources' sha names the code that ran
+                   "code": (r.get("commit") if r.get("commit", "unknown") != "unknown" or not r.get("tree_sha")
+                            else "src " + r["tree_sha"]),
                    "build_s": r.get("build_s")}
             if spec.side == "libsph" and theirs is not None:
                 row["rms_vs_dsph"] = series.rms_between(s, theirs["series"], "Z", case.until)
@@ -241,7 +244,7 @@ def dsph_section(case: PeerCase, rows: list[dict]) -> list[str]:
                                                                           else ""))
         same = ("yes" if r["same_2"] else "no") if r["same_2"] is not None else (
             f"RMS ΔZ {r['rms_1v2']:.2g}" if r["rms_1v2"] is not None else "—")
-        code = str(r["code"])[:10] + (" (kept)" if r["kept"] else "")
+        code = str(r["code"])[:16] + (" (kept)" if r["kept"] else "")
         L.append(f"| {r['wall']} | {r['label']} | {status} | {r['steps']} | {r['t_end']:.4f} | {_fmt(r['Z1'])} | "
                  f"{_fmt(r['Z_end'])} | {_fmt(r.get('rms_vs_dsph'))} | {_fmt(r.get('rms_H_vs_dsph'))} | {lost} | "
                  f"{r['e'][0]:+.2f} / {r['e'][1]:+.2f} | {_fmt(r['wall_s'], '.1f')} / {_fmt(r['wall_s_2'], '.1f')} | "
