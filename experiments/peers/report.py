@@ -222,7 +222,7 @@ def dsph_summary(case: PeerCase, got: dict, variants=None) -> list[dict]:
 
 
 def dsph_section(case: PeerCase, rows: list[dict]) -> list[str]:
-    if not rows:
+    if not any(r["side"] == "dualsphysics" for r in rows):  # no DualSPHysics run of this case, now or kept
         return []
     L = [f"### Case `{case.name}`: DualSPHysics beside libsph", "",
          "DualSPHysics 5.4 CPU, built from source by its Makefile_cpu (Chrono, wave generation and MoorDyn+ "

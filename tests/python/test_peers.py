@@ -576,5 +576,6 @@ def test_dualsphysics_runs_the_hand_written_case(tmp_path):
     src = dsph.find_source()
     rows, info = dsph.run(case, "mdbc", src, Path(os.environ.get("SPHWALL_PEERS_BUILD", ROOT / "build" / "peers")))
     assert info["status"] == "ok", info
-    assert rows[-1]["t"] == pytest.approx(0.005, abs=1e-6) and info["excluded"] == 0
+    # its last Part is written at the first step past TimeMax (measured: t = 0.0050207 s, one dt past)
+    assert rows[-1]["t"] == pytest.approx(0.005, abs=5e-5) and info["excluded"] == 0
     assert rows[-1]["Z"] > rows[0]["Z"]  # the column has started to spread
