@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import json
 import time
+
+import numpy as np
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,7 +26,7 @@ from .case import SIDE_WALLS, WALLS, PeerCase
 
 RUNS = folder_runs.RUNS / "peers"
 BUILD = folder_runs.ROOT / "build" / "peers"
-SIDES = ("sphysics2d", "pysph", "libsph")
+SIDES = ("sphysics2d", "pysph", "dualsphysics", "libsph")
 
 
 @dataclass(frozen=True)
@@ -159,6 +161,11 @@ def run(spec: Spec, case: PeerCase, root: Path = RUNS, *, sources: dict | None =
         rows, info = libsph_side.run(case, spec.wall, n_threads=n_threads,
                                      variant=libsph_side.VARIANTS[spec.variant or "defaults"])
         info["wall_s"] = time.perf_counter() - t0
+        if spec.variant == "as-dualsphysics":  # DualSPHysics is timed on 1 and 2 threads: so is libsph here
+            t0 = time.perf_counter()
+            rows2, _ = libsph_side.run(case, spec.wall, n_threads=2, variant=libsph_side.VARIANTS[spec.variant])
+            info["wall_s_2threads"] = time.perf_counter() - t0
+            info["same_on_2threads"] = all(a["Z"] == b["Z"] and a["total"] == b["total"] for a, b in zip(rows, rows2))
         info.update(folder_runs.source_state())
     elif spec.side == "sphysics2d":
         from . import sphysics2d as sph
@@ -196,6 +203,17 @@ def run(spec: Spec, case: PeerCase, root: Path = RUNS, *, sources: dict | None =
         info["n_threads"] = 1
         info["commit"] = f"pysph {timing['version']}"
         info["case_dir"] = str(case_dir)  # its output kept there (build/, ignored): re-readable
+    elif spec.side == "dualsphysics":
+        from . import dualsphysics as dsph
+
+        src = dsph.find_source(sources.get("dualsphysics"))
+        rows, info = dsph.run(case, spec.wall, src, BUILD, n_threads=1, log=log)
+        # the same run on two threads: its time to solution, and whether its front is the same
+        rows2, info2 = dsph.run(case, spec.wall, src, BUILD, n_threads=2, log=log)
+        info["wall_s_2threads"], info["steps_2threads"] = info2["wall_s"], info2["steps"]
+        info["status_2threads"] = info2["status"]
+        info["rms_Z_1v2threads"] = series.rms_between({k: np.array([r[k] for r in rows2]) for k in ("t", "Z")},
+                                                      {k: np.array([r[k] for r in rows]) for k in ("t", "Z")})
     else:
         raise ValueError(f"side {spec.side!r}: known sides are {', '.join(SIDES)}")
     series.write(out / "series.csv", rows)

@@ -23,9 +23,10 @@ from dataclasses import asdict, dataclass, field
 
 G = 9.81  # SPHysics' g (SPHYSICSgen_2D.f main program, SPHYSICS_2D.f) and libsph's default
 W0 = 0.05715  # column width a = 2.25 in [m], as sphwall.cases.MM_WIDTH
-WALLS = ("repulsive", "dynamic", "adami")
-# the walls each side has: SPHysics' two particle walls, PySPH's schemes (pysph_side.SCHEMES); libsph has all
-SIDE_WALLS = {"sphysics2d": ("repulsive", "dynamic"), "pysph": ("dynamic", "adami")}
+WALLS = ("repulsive", "dynamic", "adami", "mdbc")
+# the walls each reference code runs: SPHysics' two particle walls, PySPH's schemes (pysph_side.SCHEMES),
+# DualSPHysics' DBC and mDBC; libsph runs each with its variants (libsph_side.Variant.walls)
+SIDE_WALLS = {"sphysics2d": ("repulsive", "dynamic"), "pysph": ("dynamic", "adami"), "dualsphysics": ("dynamic", "mdbc")}
 
 # SPHysics' names for its two particle walls (SPHYSICSgen_2D.f: IBC = 1 Monaghan & Kos, 2 Dalrymple & Knio)
 SPHYSICS_IBC = {"repulsive": 1, "dynamic": 2}

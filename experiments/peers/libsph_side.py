@@ -17,7 +17,7 @@ import re
 from dataclasses import dataclass, field
 
 from . import series
-from .case import WALLS, PeerCase
+from .case import SIDE_WALLS, WALLS, PeerCase
 
 
 @dataclass(frozen=True)
@@ -30,7 +30,7 @@ class Variant:
     label: str
     solver: dict = field(default_factory=dict)
     wall_params: dict = field(default_factory=dict)  # wall -> {parameter: value}
-    walls: tuple = WALLS  # the walls it is run with
+    walls: tuple = SIDE_WALLS["sphysics2d"]  # the walls it is run with
     removes: tuple = ()
     # > 0: dt_fixed = this * h / c0, the case's (a step fixed as the peer's, which depends on the case)
     dt_h_c0: float = 0.0
@@ -53,7 +53,7 @@ class Variant:
 # (monaghanBC_2D.f), and for the dynamic wall no density floor (step_verlet_2D.f has none).
 _AS_SPHYSICS = {"eos": "tait", "tait_gamma": 7.0, "xsph": 0.5}
 VARIANTS = {v.name: v for v in (
-    Variant("defaults", "libsph's defaults"),
+    Variant("defaults", "libsph's defaults", walls=WALLS),
     Variant("tait-xsph", "eos = tait, xsph = 0.5", solver=_AS_SPHYSICS, walls=("repulsive",),
             removes=("equation of state", "XSPH", "initial density")),
     Variant("as-sphysics", "as SPHysics: eos = tait, xsph = 0.5, repulsive receding = true",
@@ -87,6 +87,12 @@ VARIANTS = {v.name: v for v in (
             solver={"eos": "tait", "tait_gamma": 7.0, "xsph": 0.5, "integrator": "predictor-corrector",
                     "shepard_every": 0}, wall_params={"adami": {"wall_pressure": "nonnegative"}}, dt_h_c0=0.125,
             walls=("adami",), viscosities=("artificial",)),
+    # DualSPHysics' settings (dualsphysics.py): Tait gamma 7 (JSph: CteB, Gamma), symplectic (StepAlgorithm 2),
+    # no Shepard filter (5.4 has none), no XSPH, no density diffusion (DensityDT 0); mDBC vel0 and the DBC floor
+    # rho0 are libsph's defaults already (wall_mdbc.c, wall_dynamic.c)
+    Variant("as-dualsphysics", "as DualSPHysics: eos = tait, symplectic, no Shepard filter",
+            solver={"eos": "tait", "tait_gamma": 7.0, "integrator": "symplectic", "shepard_every": 0},
+            walls=("dynamic", "mdbc"), viscosities=("artificial",), removes=("equation of state", "initial density")),
 )}
 
 
