@@ -58,7 +58,7 @@ static const size_t int_fields[] = {
     offsetof(sph_world_def, integrator),     offsetof(sph_world_def, verlet_euler_every),
     offsetof(sph_world_def, verlet_dufort_frankel), offsetof(sph_world_def, n_threads),
     WALL_PARAM, WALL_PARAM, WALL_PARAM, offsetof(sph_world_def, cookie),
-    offsetof(sph_world_def, eos),
+    offsetof(sph_world_def, eos),            offsetof(sph_world_def, kernel),
 };
 #define COUNT(a) ((int)(sizeof(a) / sizeof((a)[0])))
 

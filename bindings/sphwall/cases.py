@@ -60,6 +60,7 @@ def _enum_names(name_of) -> tuple[str, ...]:
 INTEGRATORS = _enum_names(lib.sph_integrator_name)
 VISCOSITIES = _enum_names(lib.sph_viscosity_name)
 EQUATIONS_OF_STATE = _enum_names(lib.sph_eos_name)
+KERNELS = _enum_names(lib.sph_kernel_name)
 
 # Martin & Moyce (1952) column width a = 2.25 in, and the paper's 50 particles across it.
 MM_WIDTH = 0.05715
@@ -288,6 +289,8 @@ class Solver:
                              _enum(EQUATIONS_OF_STATE))
     tait_gamma: float | None = _param(lambda n, v: _in_range(n, v, 1.0, 20.0), "gamma of the Tait equation")
     xsph: float | None = _param(lambda n, v: _in_range(n, v, 0.0, 1.0), "XSPH epsilon (Monaghan 1989); 0 = off")
+    kernel: str | None = _param(lambda n, v: _choice(n, v, KERNELS), "smoothing kernel: cubic (the paper's) or wendland",
+                                _enum(KERNELS))
     integrator: str | None = _param(lambda n, v: _choice(n, v, INTEGRATORS), "time integrator", _enum(INTEGRATORS))
     verlet_euler_every: int | None = _param(lambda n, v: _integer(n, v, 1), "Verlet: an Euler step every N")
     verlet_dufort_frankel: bool | None = _param(_flag_check, "Verlet: density flux DuFort-Frankel style", _FLAG)

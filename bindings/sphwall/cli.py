@@ -10,7 +10,7 @@ from pathlib import Path
 
 import tomli_w
 
-from .cases import INTEGRATORS, Case, martin_moyce, set_field
+from .cases import INTEGRATORS, KERNELS, Case, martin_moyce, set_field
 from .checkpoint import read_checkpoint
 from .driver import Outcome, Start
 from .errors import SphError
@@ -78,6 +78,7 @@ def _common_group(p: argparse.ArgumentParser) -> None:
     g.add_argument("--a", type=float, help="fluid eddy viscosity coefficient a of Eq. 10 (default 0.01)")
     g.add_argument("--b", type=float, help="wall roughness b of Eq. 14, set on every wall (default 0.01)")
     g.add_argument("--integrator", choices=INTEGRATORS, help="time integrator")
+    g.add_argument("--kernel", choices=KERNELS, help="smoothing kernel (default cubic, the paper's)")
     g.add_argument("--sound-speed", type=float, help="c of Eq. 7 [m/s] (default 10 sqrt(2 g H0))")
     g.add_argument("--threads", type=int, help="OpenMP threads (default: OpenMP's)")
     g.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
@@ -187,7 +188,8 @@ def make_case(args) -> Case:
             case = dataclasses.replace(case, walls=[dataclasses.replace(w, roughness=args.b) for w in case.walls])
         solver = {"wall_method": args.wall, "eddy_a": args.a, "integrator": args.integrator}
         case = _replace_section(case, "solver", solver)
-    case = _replace_section(case, "solver", {"sound_speed": args.sound_speed, "n_threads": args.threads})
+    case = _replace_section(case, "solver", {"sound_speed": args.sound_speed, "n_threads": args.threads,
+                                             "kernel": args.kernel})
     case = _apply_run_flags(case, args)
     for item in args.set:
         key, eq, text = item.partition("=")

@@ -50,7 +50,7 @@ class PeerCase:
     shepard_every: int = 30
     verlet_every: int = 40  # Verlet's Euler step every this many steps (SPHysics' ndt_VerletPerform; libsph's fixed 40)
     cfl: float = 0.2  # SPHysics' CFL_number (0.2 in its shipped cases)
-    kernel: str = "cubic"  # the cubic spline (SPHysics i_kernel = 3), libsph's kernel
+    kernel: str = "cubic"  # "cubic" (SPHysics i_kernel = 3) or "wendland" (5): libsph's solver.kernel on both sides
     until: float = 0.3  # seconds of flow
     out_every: float = 0.0025  # seconds between series rows (SPHysics' `out`)
     double_precision: bool = True  # SPHysics' XYZ precision (its generator asks; double takes rounding out of the comparison)
@@ -107,7 +107,8 @@ class PeerCase:
         """The settings in words, for the report."""
         visc = (f"artificial viscosity alpha = {self.alpha:g}" if self.viscosity == "artificial"
                 else f"laminar + SPS viscosity, nu = {self.nu:g} m^2/s")
-        return (f"{self.kernel} spline kernel, {visc}, c0 = coef sqrt(g h_SWL) = {self.sound_speed:.4g} m/s "
+        kernel = "cubic spline" if self.kernel == "cubic" else f"{self.kernel} C2" if self.kernel == "wendland" else self.kernel
+        return (f"{kernel} kernel, {visc}, c0 = coef sqrt(g h_SWL) = {self.sound_speed:.4g} m/s "
                 f"(coef = {self.coef:.6g}, h_SWL = H0), h = {self.h_coefficient:.6g} sqrt(2) d0 = "
                 f"{self.h_over_d0:.4f} d0, Verlet (an Euler step every {self.verlet_every}), Shepard filter every "
                 f"{self.shepard_every} steps, no density diffusion, CFL {self.cfl:g}")

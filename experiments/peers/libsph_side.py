@@ -78,8 +78,10 @@ def build(case: PeerCase, wall: str, variant: Variant = VARIANTS["defaults"]):
     extra = dict(variant.solver)
     if variant.wall_params.get(wall):
         extra[wall] = dict(variant.wall_params[wall])
+    # the kernel as the case names it: SPHysics' i_kernel (sphysics2d.py), libsph's solver.kernel
     return sphwall.martin_moyce(n2=case.n2, np=case.particles, wall=wall, sound_speed=case.sound_speed,
                                 h_over_d0=case.h_over_d0, viscosity=case.viscosity, shepard_every=case.shepard_every,
+                                kernel=case.kernel,
                                 diffusion=0.0, integrator="verlet", until=case.until, tank_length=case.tank_length,
                                 wall_height=case.wall_heights * case.height, **visc, **extra)
 
@@ -133,7 +135,7 @@ def run(case: PeerCase, wall: str, n_threads: int = 1, variant: Variant = VARIAN
             "n_threads": sim.thread_count, "fluid": nf, "wall_particles": sim.particle_count - nf, "h": sim.h,
             "c0": c0, "wall_params": {k: v for k, v in sim.wall_params.items()}, "box": box.__dict__,
             "version": getattr(sphwall, "__version__", "unknown"), "variant": variant.key(wall),
-            "eos": sim.case.solver.eos or "linear", "rho0": rho0}
+            "eos": sim.case.solver.eos or "linear", "kernel": sim.case.solver.kernel or "cubic", "rho0": rho0}
     if stopped is not None:
         info["stopped"] = stopped
     if not math.isfinite(rows[-1]["Z"]):

@@ -166,7 +166,8 @@ void sph_shepard_filter(sph_world *w)
 {
     const int nf = w->n_fluid;
     const sph_grid *g = &w->grid;
-    const double h = w->h, h2x4 = 4.0 * h * h, sigma = sph_kernel_sigma(2, h);
+    const double h = w->h, h2x4 = 4.0 * h * h;
+    const sph_pair_consts k = sph_pair_setup(w);
     const double *x = w->pos[0], *y = w->pos[1], *rho = w->rho, *m = w->mass;
     double *out = w->scratch;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
@@ -180,7 +181,7 @@ void sph_shepard_filter(sph_world *w)
                 if (j >= nf) continue;
                 const double dx = x[i] - x[j], dy = y[i] - y[j], r2 = dx * dx + dy * dy;
                 if (r2 >= h2x4) continue;
-                const double W = sigma * sph_spline_f(sqrt(r2) / h);
+                const double W = sph_pair_W(&k, sqrt(r2) / h);
                 num += m[j] * W;
                 den += m[j] / rho[j] * W;
             }
@@ -197,7 +198,8 @@ void sph_xsph_fluid(sph_world *w)
 {
     const int nf = w->n_fluid;
     const sph_grid *g = &w->grid;
-    const double h = w->h, h2x4 = 4.0 * h * h, scale = w->xsph * sph_kernel_sigma(2, h);
+    const sph_kernel kern = w->kernel;
+    const double h = w->h, h2x4 = 4.0 * h * h, scale = w->xsph * sph_kernel_norm(kern, 2, h);
     const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1], *rho = w->rho, *m = w->mass;
     double *cx = w->rates.xsph[0], *cy = w->rates.xsph[1];
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
@@ -211,7 +213,7 @@ void sph_xsph_fluid(sph_world *w)
                 if (j >= nf) continue;
                 const double dx = x[i] - x[j], dy = y[i] - y[j], r2 = dx * dx + dy * dy;
                 if (r2 >= h2x4) continue;
-                const double f = 2.0 * m[j] / (rho[i] + rho[j]) * sph_spline_f(sqrt(r2) / h);
+                const double f = 2.0 * m[j] / (rho[i] + rho[j]) * sph_kernel_f(kern, sqrt(r2) / h);
                 sx += f * (vx[j] - vx[i]);
                 sy += f * (vy[j] - vy[i]);
             }
@@ -298,10 +300,11 @@ sph_status sph_pack(sph_world *w)
  * lanes past its end are in the same row or its padding, outside the support,
  * and add zeros); the lanes keep their own sums across all runs, added up
  * once at the end, in an order fixed by the data, never by the number of
- * threads. Wall entries are masked to F = 0. `model` is a constant at each
- * call site, so each viscosity gets its own specialised loop. */
+ * threads. Wall entries are masked to F = 0. `model` and `kern` are
+ * constants at each call site, so each viscosity and kernel gets its own
+ * specialised loop. */
 static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *pk, int s, const int *rb,
-                                    const int *re, int nrun, int model, double diff, double hgx, double hgy,
+                                    const int *re, int nrun, int model, int kern, double diff, double hgx, double hgy,
                                     double mass, double *nu_out, long *pairs_out)
 {
     const double *restrict px = pk->x, *restrict py = pk->y, *restrict pvx = pk->vx, *restrict pvy = pk->vy,
@@ -329,8 +332,11 @@ static inline void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *
                 const double r2e = r2s + eps2, rs = rhoi + rhoj, r2e_rs = r2e * rs;
                 const double inv = 1.0 / (q * r2e_rs), inv_q = inv * r2e_rs, iq = inv * q;
                 const double inv_r2e = iq * rs, inv_rs = iq * r2e;
-                /* F = W'/r (pair.h, sph_pair_F) */
-                const double fq = q < 1.0 ? -3.0 + 2.25 * q : -0.75 * t * t * inv_q;
+                /* F = W'/r (pair.h, sph_pair_F); Wendland's needs no 1/q */
+                const double c = 1.0 - 0.5 * q;
+                const double fq = kern == SPH_KERNEL_WENDLAND ? -5.0 * c * c * c
+                                  : q < 1.0                   ? -3.0 + 2.25 * q
+                                                              : -0.75 * t * t * inv_q;
                 const double F = in ? fr * fq : 0.0;
                 const double mF = mass * F;
                 double radial = -(pri + ppr[kk]) * mF, along = 0.0, nu = 0.0;
@@ -417,7 +423,7 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
  * numbers of fluid particles (wall particles cost the loop nothing): a
  * thread's rows, and the packed entries they write, lie together (in its
  * core's cache) rather than every other row. */
-#define ROW_LOOP(MODEL)                                                                                       \
+#define ROW_LOOP(MODEL, KERN)                                                                                     \
     _Pragma("omp parallel num_threads(w->n_threads) reduction(max : visc_max) reduction(+ : pairs)")        \
     {                                                                                                       \
         const int t = thread_num(), nt = thread_count();                                                    \
@@ -452,8 +458,8 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
                             re[nrun] = row[sph_grid_coord(g, 0, xs + half) + 1] + roff;                     \
                             nrun++;                                                                         \
                         }                                                                                   \
-                        fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, diff, hgx, hgy, mass, &visc_max,  \
-                                         &pairs);                                                           \
+                        fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, KERN, diff, hgx, hgy, mass,       \
+                                         &visc_max, &pairs);                                                \
                     }                                                                                       \
                 }                                                                                           \
             }                                                                                               \
@@ -484,10 +490,18 @@ void sph_fluid_rates(sph_world *w)
     for (int q = 0; q < npk; q++) pk->ax[q] = pk->ay[q] = pk->dr[q] = pk->dd[q] = 0.0;
     double visc_max = 0.0;
     long pairs = 0;
-    switch (w->viscosity) {
-    case SPH_VISCOSITY_EDDY: ROW_LOOP(SPH_VISCOSITY_EDDY) break;
-    case SPH_VISCOSITY_ARTIFICIAL: ROW_LOOP(SPH_VISCOSITY_ARTIFICIAL) break;
-    default: ROW_LOOP(SPH_VISCOSITY_LAMINAR) break;
+    if (w->kernel == SPH_KERNEL_WENDLAND) {
+        switch (w->viscosity) {
+        case SPH_VISCOSITY_EDDY: ROW_LOOP(SPH_VISCOSITY_EDDY, SPH_KERNEL_WENDLAND) break;
+        case SPH_VISCOSITY_ARTIFICIAL: ROW_LOOP(SPH_VISCOSITY_ARTIFICIAL, SPH_KERNEL_WENDLAND) break;
+        default: ROW_LOOP(SPH_VISCOSITY_LAMINAR, SPH_KERNEL_WENDLAND) break;
+        }
+    } else {
+        switch (w->viscosity) {
+        case SPH_VISCOSITY_EDDY: ROW_LOOP(SPH_VISCOSITY_EDDY, SPH_KERNEL_CUBIC) break;
+        case SPH_VISCOSITY_ARTIFICIAL: ROW_LOOP(SPH_VISCOSITY_ARTIFICIAL, SPH_KERNEL_CUBIC) break;
+        default: ROW_LOOP(SPH_VISCOSITY_LAMINAR, SPH_KERNEL_CUBIC) break;
+        }
     }
     /* back to particle order */
     double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho, *dd = w->rates.diff_diag;

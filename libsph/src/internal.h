@@ -73,6 +73,7 @@ struct sph_world {
     double d0, h, rho0, c, gravity[SPH_MAX_DIM];
     double eddy_a, diffusion, visc_eps;
     sph_eos eos;
+    sph_kernel kernel;
     double tait_gamma, tait_b; /* Tait: gamma and B = c^2 rho0 / gamma */
     double xsph;               /* XSPH epsilon, 0 = off */
     sph_viscosity viscosity;
@@ -267,5 +268,49 @@ static inline double sph_spline_df(double q)
     if (q < 2.0) { double t = 2.0 - q; return -0.75 * t * t; }
     return 0.0;
 }
+
+/* Wendland C2 (Wendland 1995), DualSPHysics' default kernel: W = alpha f_w(r/h),
+ * f_w(q) = (1 - q/2)^4 (2q + 1) for q < 2, alpha = 7/(4 pi h^2) in 2D and
+ * 21/(16 pi h^3) in 3D (DualSPHysics src/source/FunSphKernel.h,
+ * GetKernelWendland_Ctes, _Wab, _Fac; there the constants are rounded to
+ * 0.557 and 0.41778, here they are exact, so that W integrates to 1). */
+static inline double sph_wendland_alpha(int dim, double h)
+{
+    return dim == 2 ? 7.0 / (4.0 * 3.14159265358979323846 * h * h)
+                    : 21.0 / (16.0 * 3.14159265358979323846 * h * h * h);
+}
+static inline double sph_wendland_f(double q)
+{
+    if (!(q < 2.0)) return 0.0; /* the polynomial is positive again beyond 2 */
+    const double t = 1.0 - 0.5 * q, t2 = t * t;
+    return t2 * t2 * (2.0 * q + 1.0);
+}
+/* f_w'(q) = -5 q (1 - q/2)^3 */
+static inline double sph_wendland_df(double q)
+{
+    if (!(q < 2.0)) return 0.0;
+    const double t = 1.0 - 0.5 * q;
+    return -5.0 * q * t * t * t;
+}
+
+/* The world's kernel: one branch on a value fixed for the whole run, so the
+ * loops that call these see it as loop-invariant. */
+static inline double sph_kernel_norm(sph_kernel k, int dim, double h)
+{
+    return k == SPH_KERNEL_WENDLAND ? sph_wendland_alpha(dim, h) : sph_kernel_sigma(dim, h);
+}
+static inline double sph_kernel_f(sph_kernel k, double q)
+{
+    return k == SPH_KERNEL_WENDLAND ? sph_wendland_f(q) : sph_spline_f(q);
+}
+static inline double sph_kernel_df(sph_kernel k, double q)
+{
+    return k == SPH_KERNEL_WENDLAND ? sph_wendland_df(q) : sph_spline_df(q);
+}
+
+/* kernel.c: int_0^q f(p) p dp of the kernel (f = W / norm), the kernel mass
+ * within q h of a point per radian, in 2D; its value at q = 2 makes W integrate
+ * to 1 (2 pi norm h^2 moment(2) = 1). */
+double sph_kernel_moment(sph_kernel k, double q);
 
 #endif

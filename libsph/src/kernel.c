@@ -1,4 +1,5 @@
-/* The cubic spline kernel (Monaghan & Lattanzio 1985) and the wall integrals
+/* The cubic spline kernel (Monaghan & Lattanzio 1985), the Wendland C2 kernel
+ * (Wendland 1995; DualSPHysics' default) and the wall integrals
  * of the non-discrete wall: Petkovsek, Dzebo, Cetina, Zagar (2010),
  * "Application of Non-Discrete Boundaries with Friction to Smoothed Particle
  * Hydrodynamics", J. Mech. Eng. 56, Eqs. 11-12 (docs/method.md derives the 2D integral).
@@ -6,8 +7,9 @@
  * Everything is in units of h: q = l/h is the particle's distance from the
  * wall, s, u, v are positions along the wall measured from the foot of the
  * perpendicular, rho = sqrt(q^2 + s^2) is the distance to a wall point, and
- * f is the spline of internal.h (W = sigma f(r/h)). WI * h is then
- * sigma h^dim times an integral of f over the wall in these units. */
+ * f is the spline of internal.h (W = sigma f(r/h)), or f_w of the Wendland
+ * kernel (W = alpha f_w(r/h)). WI * h is then sigma h^dim (alpha h^dim)
+ * times an integral of f (f_w) over the wall in these units. */
 #include <math.h>
 
 #include "internal.h"
@@ -17,20 +19,59 @@
 /* Outside the support (and at r = 0 for the slope) the value is exactly 0,
  * decided before sigma multiplies: for an h so small that sigma overflows,
  * inf * 0 would be NaN. Inside, such an h gives an infinite W, which it is. */
-double sph_kernel_w(int dim, double r, double h)
+double sph_kernel_w_of(sph_kernel kernel, int dim, double r, double h)
 {
-    if ((dim != 2 && dim != 3) || !(h > 0.0) || !(r >= 0.0)) return NAN;
+    if ((dim != 2 && dim != 3) || !(h > 0.0) || !(r >= 0.0) || !sph_kernel_name((int)kernel)) return NAN;
     const double q = r / h;
     if (!(q < 2.0)) return 0.0; /* also r / h = inf */
-    return sph_kernel_sigma(dim, h) * sph_spline_f(q);
+    return sph_kernel_norm(kernel, dim, h) * sph_kernel_f(kernel, q);
 }
 
-double sph_kernel_dwdr(int dim, double r, double h)
+double sph_kernel_dwdr_of(sph_kernel kernel, int dim, double r, double h)
 {
-    if ((dim != 2 && dim != 3) || !(h > 0.0) || !(r >= 0.0)) return NAN;
+    if ((dim != 2 && dim != 3) || !(h > 0.0) || !(r >= 0.0) || !sph_kernel_name((int)kernel)) return NAN;
     const double q = r / h;
     if (!(q < 2.0) || q == 0.0) return 0.0;
-    return sph_kernel_sigma(dim, h) / h * sph_spline_df(q);
+    return sph_kernel_norm(kernel, dim, h) / h * sph_kernel_df(kernel, q);
+}
+
+double sph_kernel_w(int dim, double r, double h) { return sph_kernel_w_of(SPH_KERNEL_CUBIC, dim, r, h); }
+
+double sph_kernel_dwdr(int dim, double r, double h) { return sph_kernel_dwdr_of(SPH_KERNEL_CUBIC, dim, r, h); }
+
+/* sph_kernel's names and docs, in its order */
+static const char *const kernel_names[] = {"cubic", "wendland"};
+static const char *const kernel_docs[] = {
+    "cubic spline (Monaghan & Lattanzio 1985), the paper's kernel",
+    "Wendland C2 (Wendland 1995): W = alpha (1 - q/2)^4 (2q + 1), alpha = 7/(4 pi h^2) in 2D; DualSPHysics' default"};
+
+const char *sph_kernel_name(int k)
+{
+    return k >= 0 && k < (int)(sizeof kernel_names / sizeof kernel_names[0]) ? kernel_names[k] : NULL;
+}
+
+const char *sph_kernel_doc(int k) { return sph_kernel_name(k) ? kernel_docs[k] : NULL; }
+
+/* int_0^q f(p) p dp. Cubic: the two branches' antiderivatives. Wendland:
+ * f_w(p) p = e^4/16 (10 - 9e + 2e^2) in e = 2 - p, so the moment beyond q is
+ * E^5/16 (2 - 1.5E + 2E^2/7), E = 2 - q (exact as q -> 2), and the whole
+ * support holds 2/7 (2 pi alpha h^2 2/7 = 1); below q = 1 the polynomial in
+ * p, p^2/2 - 5p^4/8 + p^5/2 - 5p^6/32 + p^7/56, does not cancel. */
+double sph_kernel_moment(sph_kernel k, double q)
+{
+    if (k == SPH_KERNEL_WENDLAND) {
+        if (q >= 2.0) return 2.0 / 7.0;
+        if (q <= 1.0) {
+            const double q2 = q * q;
+            return q2 * (0.5 + q2 * (-0.625 + q * (0.5 + q * (-5.0 / 32.0 + q / 56.0))));
+        }
+        const double e = 2.0 - q, e5 = e * e * e * e * e;
+        return 2.0 / 7.0 - e5 / 16.0 * (2.0 - 1.5 * e + 2.0 / 7.0 * e * e);
+    }
+    if (q >= 2.0) return 0.35;
+    if (q <= 1.0) return q * q * (0.5 - q * q * (0.375 - 0.15 * q));
+    const double t = 2.0 - q, t4 = t * t * t * t;
+    return 0.275 + 0.25 * (0.3 - (0.5 * t4 - 0.2 * t4 * t));
 }
 
 /* Gauss-Legendre rules on [-1, 1], the non-negative half (the rules are
@@ -98,48 +139,118 @@ static double line_outer(double q, double q2, double d2, double a, double b)
     return line_outer_gl(gl10_x, gl10_w, 5, q2, d2, a, b);
 }
 
+/* The Wendland line integrals (docs/method.md derives them). Along the line,
+ * f_w(rho) = 1 - (5/2) rho^2 + (5/2) rho^3 - (15/16) rho^4 + (1/8) rho^5,
+ * one polynomial over the whole support. The even powers integrate to
+ * polynomials in t, the odd ones by the reduction
+ * int rho^n ds = (t rho^n + n q^2 int rho^(n-2) ds) / (n + 1), down to
+ * int rho ds = (t rho + q^2 asinh(t/q)) / 2. Collected:
+ * int_0^t f_w ds = t (1 - 5q^2/2 - 15q^4/16) - t^3 (5/6 + 5q^2/8) - 3t^5/16
+ *   + (5/2 + 5q^2/48) P3 + t rho^5/48 + (15q^4/16 + 5q^6/128) asinh(t/q),
+ * P3 = t rho (2t^2 + 5q^2)/8 (the part of int rho^3 without the asinh).
+ * Used, as the cubic's inner branch, while rho(t) <= 1 (q < 1): there
+ * f_w >= f_w(1) = 3/16 and every term is O(t), so little cancels (measured
+ * against quadrature in the tests). Beyond rho = 1 the closed form cancels as
+ * the cubic's does (the value goes like (2 - q)^4.5 as q -> 2): Gauss-Legendre
+ * there, on the same split. */
+static double wendland_line_inner(double q, double t)
+{
+    double q2 = q * q, t2 = t * t;
+    double rho = sqrt(q2 + t2), rho2 = rho * rho;
+    double p3 = 0.125 * t * rho * (2.0 * t2 + 5.0 * q2);
+    double g = t * (1.0 - 2.5 * q2 - (15.0 / 16.0) * q2 * q2) - t2 * t * ((5.0 / 6.0) + 0.625 * q2) -
+               (3.0 / 16.0) * t2 * t2 * t + (2.5 + (5.0 / 48.0) * q2) * p3 + t * rho2 * rho2 * rho / 48.0;
+    /* asinh(t/q) as in line_inner; its factor is below q^4 */
+    if (q > 1e-60) g += q2 * q2 * ((15.0 / 16.0) + (5.0 / 128.0) * q2) * log1p((t + t2 / (rho + q)) / q);
+    return g;
+}
+
+/* int_a^b f_w ds on the outer part (1 <= rho <= 2) by Gauss-Legendre: with
+ * e = 2 - rho formed as (d2 - s^2)/(2 + rho) as in line_outer_gl,
+ * f_w = (e/2)^4 (5 - 2e), exact to rounding as e -> 0. The integrand is
+ * analytic on [a, b] (branch points s = +-iq). The cubic's rules and split
+ * serve: measured against long double quadrature (the tests), 16 nodes for
+ * 0.7 < q < 1.7 and 10 elsewhere give the whole line to 1.5e-15 relative;
+ * 10 nodes everywhere would be off by 8.6e-12 at q = 1. */
+static double wendland_line_outer_gl(const double *x, const double *wt, int n, double q2, double d2, double a,
+                                    double b)
+{
+    double m = 0.5 * (a + b), hw = 0.5 * (b - a), sum = 0.0;
+    for (int k = 0; k < n; k++) {
+        double sp = m + hw * x[k], sm = m - hw * x[k];
+        double ep = (d2 - sp * sp) / (2.0 + sqrt(q2 + sp * sp));
+        double em = (d2 - sm * sm) / (2.0 + sqrt(q2 + sm * sm));
+        double ep2 = ep * ep, em2 = em * em;
+        sum += wt[k] * (ep2 * ep2 * (5.0 - 2.0 * ep) + em2 * em2 * (5.0 - 2.0 * em));
+    }
+    return hw * sum / 16.0;
+}
+
+static double wendland_line_outer(double q, double q2, double d2, double a, double b)
+{
+    if (q > 0.7 && q < 1.7) return wendland_line_outer_gl(gl16_x, gl16_w, 8, q2, d2, a, b);
+    return wendland_line_outer_gl(gl10_x, gl10_w, 5, q2, d2, a, b);
+}
+
 /* int_a^b f(sqrt(q^2 + s^2)) ds for 0 <= a <= b (b may be infinite), 0 <= q < 2,
  * given q2 = q^2 and d2 = 4 - q^2 > 0: clipped to the support |s| < sqrt(d2),
  * split where rho = 1 (a rounding error in that split point costs nothing:
- * the branches of f agree there to third order). */
-static double line_piece(double q, double q2, double d2, double a, double b)
+ * the branches of f agree there to third order, and f_w has no branches). */
+static double line_piece(sph_kernel kernel, double q, double q2, double d2, double a, double b)
 {
     double s2 = sqrt(d2);
     if (b > s2) b = s2;
     if (!(a < b)) return 0.0;
+    const int wendland = kernel == SPH_KERNEL_WENDLAND;
     double sum = 0.0;
     if (q < 1.0) {
         double s1 = sqrt(1.0 - q2);
         if (a < s1) {
             double hi = b < s1 ? b : s1;
-            sum = line_inner(q, hi) - (a > 0.0 ? line_inner(q, a) : 0.0);
+            if (wendland)
+                sum = wendland_line_inner(q, hi) - (a > 0.0 ? wendland_line_inner(q, a) : 0.0);
+            else
+                sum = line_inner(q, hi) - (a > 0.0 ? line_inner(q, a) : 0.0);
             if (b <= s1) return sum;
             a = s1;
         }
     }
-    return sum + line_outer(q, q2, d2, a, b);
+    return sum + (wendland ? wendland_line_outer(q, q2, d2, a, b) : line_outer(q, q2, d2, a, b));
 }
 
 /* int_{u0}^{u1} f(sqrt(q^2 + s^2)) ds, u0 <= u1. f is even in s: the part
  * [-A, A] is twice [0, A]. Written so that (u0, u1) -> (-u1, -u0) gives the
  * same operations, hence the same bits. */
-static double line_integral(double q, double q2, double d2, double u0, double u1)
+static double line_integral(sph_kernel kernel, double q, double q2, double d2, double u0, double u1)
 {
-    if (u0 >= 0.0) return line_piece(q, q2, d2, u0, u1);
-    if (u1 <= 0.0) return line_piece(q, q2, d2, -u1, -u0);
+    if (u0 >= 0.0) return line_piece(kernel, q, q2, d2, u0, u1);
+    if (u1 <= 0.0) return line_piece(kernel, q, q2, d2, -u1, -u0);
     double a = -u0 < u1 ? -u0 : u1, b = -u0 < u1 ? u1 : -u0;
-    return 2.0 * line_piece(q, q2, d2, 0.0, a) + line_piece(q, q2, d2, a, b);
+    return 2.0 * line_piece(kernel, q, q2, d2, 0.0, a) + line_piece(kernel, q, q2, d2, a, b);
 }
 
 /* 2D sigma h: WI * h = (10 / (7 pi)) int f ds over the line (Eq. 11 in 2D). */
 #define SIGMA2_H (10.0 / (7.0 * SPH_PI))
+/* 2D Wendland alpha h = 7 / (4 pi) */
+#define ALPHA2_H (7.0 / (4.0 * SPH_PI))
 
-double sph_wall_integral(int dim, double q)
+double sph_wall_integral_of(sph_kernel kernel, int dim, double q)
 {
-    if ((dim != 2 && dim != 3) || !(q >= 0.0)) return NAN;
+    if ((dim != 2 && dim != 3) || !(q >= 0.0) || !sph_kernel_name((int)kernel)) return NAN;
     if (q >= 2.0) return 0.0;
+    const int wendland = kernel == SPH_KERNEL_WENDLAND;
     if (dim == 2)
-        return SIGMA2_H * 2.0 * line_piece(q, q * q, (2.0 - q) * (2.0 + q), 0.0, INFINITY);
+        return (wendland ? ALPHA2_H : SIGMA2_H) * 2.0 *
+               line_piece(kernel, q, q * q, (2.0 - q) * (2.0 + q), 0.0, INFINITY);
+    /* The plane in polar coordinates about the foot: WI h = norm h^3 2 pi
+     * int_q^2 f(s) s ds = norm h^3 2 pi (moment(2) - moment(q)). */
+    if (wendland) {
+        /* alpha h^3 2 pi = 21/8; the moment beyond q written in E = 2 - q
+         * (sph_kernel_moment) so that it keeps its digits as q -> 2 */
+        if (q <= 1.0) return (21.0 / 8.0) * (2.0 / 7.0 - sph_kernel_moment(kernel, q));
+        const double e = 2.0 - q, e5 = e * e * e * e * e;
+        return (21.0 / 8.0) * e5 / 16.0 * (2.0 - 1.5 * e + 2.0 / 7.0 * e * e);
+    }
     /* Eq. 12 (= 2 int_q^2 f(s) s ds, the plane in polar coordinates). The
      * outer branch 0.8 - q^2 (2 - 2q + 0.75 q^2 - 0.1 q^3) is the same
      * polynomial as (2-q)^4 (2q+1) / 20, which keeps full relative accuracy
@@ -149,11 +260,19 @@ double sph_wall_integral(int dim, double q)
     return w * w * w * w * (2.0 * q + 1.0) / 20.0;
 }
 
+double sph_wall_integral(int dim, double q) { return sph_wall_integral_of(SPH_KERNEL_CUBIC, dim, q); }
+
+double sph_wall_integral_segment_of(sph_kernel kernel, double q, double u0, double u1)
+{
+    if (isnan(q) || isnan(u0) || isnan(u1) || q < 0.0 || u0 > u1 || !sph_kernel_name((int)kernel)) return NAN;
+    if (q >= 2.0) return 0.0;
+    return (kernel == SPH_KERNEL_WENDLAND ? ALPHA2_H : SIGMA2_H) *
+           line_integral(kernel, q, q * q, (2.0 - q) * (2.0 + q), u0, u1);
+}
+
 double sph_wall_integral_segment(double q, double u0, double u1)
 {
-    if (isnan(q) || isnan(u0) || isnan(u1) || q < 0.0 || u0 > u1) return NAN;
-    if (q >= 2.0) return 0.0;
-    return SIGMA2_H * line_integral(q, q * q, (2.0 - q) * (2.0 + q), u0, u1);
+    return sph_wall_integral_segment_of(SPH_KERNEL_CUBIC, q, u0, u1);
 }
 
 /* L(u) = int_{v0}^{v1} f(sqrt(q^2 + u^2 + v^2)) dv: the line of the rectangle
@@ -162,7 +281,7 @@ double sph_wall_integral_segment(double q, double u0, double u1)
 static double rect_line(double q2, double d2, double u, double v0, double v1)
 {
     double qq2 = q2 + u * u, dd2 = d2 - u * u;
-    return dd2 > 0.0 ? line_integral(sqrt(qq2), qq2, dd2, v0, v1) : 0.0;
+    return dd2 > 0.0 ? line_integral(SPH_KERNEL_CUBIC, sqrt(qq2), qq2, dd2, v0, v1) : 0.0;
 }
 
 /* 16-point Gauss-Legendre of L over [lo, hi] */

@@ -37,6 +37,8 @@ static inline cell_block block_at(const sph_grid *g, double x, double y)
 /* Constants of the pair terms, resolved once per rate evaluation. */
 typedef struct sph_pair_consts {
     double h, h2x4, fr_scale, eps2;
+    sph_kernel kernel;
+    double w_scale;  /* the kernel's normalisation: W = w_scale f(q) */
     sph_viscosity viscosity;
     double eddy;     /* a h^2 (Eq. 10) */
     double alpha_ch; /* alpha c h (Monaghan artificial viscosity) */
@@ -48,7 +50,9 @@ static inline sph_pair_consts sph_pair_setup(const sph_world *w)
     sph_pair_consts k;
     k.h = w->h;
     k.h2x4 = 4.0 * w->h * w->h;
-    k.fr_scale = sph_kernel_sigma(2, w->h) / (w->h * w->h); /* (dW/dr)/r = sigma/h^2 f'(q)/q */
+    k.kernel = w->kernel;
+    k.w_scale = sph_kernel_norm(w->kernel, 2, w->h);
+    k.fr_scale = k.w_scale / (w->h * w->h); /* (dW/dr)/r = norm/h^2 f'(q)/q */
     k.eps2 = w->visc_eps * w->visc_eps * w->h * w->h;
     k.viscosity = w->viscosity;
     k.eddy = w->eddy_a * w->h * w->h;
@@ -57,13 +61,26 @@ static inline sph_pair_consts sph_pair_setup(const sph_world *w)
     return k;
 }
 
-/* F = W'(r) / r, finite at r = 0 (f'(q)/q -> -3); r2 < 4h^2. */
+/* F = W'(r) / r, finite at r = 0; r2 < 4h^2. Cubic: f'(q)/q -> -3 at 0.
+ * Wendland: f_w'(q)/q = -5 (1 - q/2)^3, no division (DualSPHysics
+ * FunSphKernel.h, GetKernelWendland_Fac: bwen q (1 - q/2)^3 / r, bwen = -5 awen / h). */
 static inline double sph_pair_F(const sph_pair_consts *k, double r2)
 {
     const double q = sqrt(r2) / k->h;
+    if (k->kernel == SPH_KERNEL_WENDLAND) {
+        const double c = 1.0 - 0.5 * q;
+        return k->fr_scale * (-5.0 * c * c * c);
+    }
     if (q < 1.0) return k->fr_scale * (-3.0 + 2.25 * q);
     const double t = 2.0 - q;
     return k->fr_scale * (-0.75 * t * t / q);
+}
+
+/* W at q = r/h < 2, the caller forming q as it always has (the cubic's
+ * results stay bitwise those of before the kernel option). */
+static inline double sph_pair_W(const sph_pair_consts *k, double q)
+{
+    return k->w_scale * sph_kernel_f(k->kernel, q);
 }
 
 /* The acceleration of i due to j (pressure and viscosity, Eq. 8 or the

@@ -128,7 +128,9 @@ sph_status sph_compute_rates(sph_world *w)
 
 /* The variable step (Monaghan & Kos 1999, as SPHysics; viscous bound of
  * Morris et al. 1997): dt = min(cfl h / (c + |v|max), force_cfl sqrt(h / |a|max),
- * visc_cfl h^2 / nu_max). */
+ * visc_cfl h^2 / nu_max). The same for either kernel (sph_kernel): both have
+ * support 2h, and DualSPHysics bounds its step by these h-based forms whatever
+ * its kernel (JSphCpu.cpp, JSphCpu::DtVariable). */
 static sph_status choose_dt(sph_world *w, double *dt_out)
 {
     if (w->dt_fixed > 0.0) {

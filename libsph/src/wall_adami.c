@@ -133,6 +133,7 @@ static void before_rates(sph_world *w)
     const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
     double *rho = w->rho, *p = w->p, *gvx = as->ghost[0], *gvy = as->ghost[1];
     const int floor_zero = pm->wall_pressure == PRESSURE_NONNEGATIVE;
+    const sph_kernel kern = w->kernel;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
     for (int i = nf; i < n; i++) {
         const double xi = x[i], yi = y[i];
@@ -146,7 +147,7 @@ static void before_rates(sph_world *w)
                 if (j >= nf) continue;
                 const double dx = xi - x[j], dy = yi - y[j], r2 = dx * dx + dy * dy; /* r_wf */
                 if (r2 >= h2x4) continue;
-                const double W = sph_spline_f(sqrt(r2) * inv_h);
+                const double W = sph_kernel_f(kern, sqrt(r2) * inv_h);
                 sw += W;
                 sp += p[j] * W;
                 srx += rho[j] * dx * W;

@@ -113,7 +113,7 @@ static void add_rates(sph_world *w)
     double visc_max = w->rates.visc_max;
     /* XSPH over fluid-wall pairs too, the wall particles at rest, as SPHysics 2D
      * (celij_BC_Dalrymple_2D.f); w->rates.xsph holds the fluid pairs' share */
-    const double xsph = w->xsph * sph_kernel_sigma(2, w->h);
+    const double xsph = w->xsph * k.w_scale;
     /* every particle gathers from the other kind: fluid from wall particles
      * (momentum and continuity), wall particles from fluid (continuity) */
 #pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : visc_max)
@@ -137,7 +137,7 @@ static void add_rates(sph_world *w)
                                                         p[j] / (rho[j] * rho[j]), m[j], &sax, &say);
                     if (nu > visc_max) visc_max = nu;
                     if (xsph > 0.0) {
-                        const double f = 2.0 * m[j] / (rhoi + rho[j]) * sph_spline_f(sqrt(r2) / k.h);
+                        const double f = 2.0 * m[j] / (rhoi + rho[j]) * sph_kernel_f(k.kernel, sqrt(r2) / k.h);
                         sxx -= f * vdx;
                         sxy -= f * vdy;
                     }

@@ -138,7 +138,7 @@ static ghost_sums gather_at(const sph_world *w, const sph_pair_consts *k, double
     const sph_grid *g = &w->grid;
     const int n_fluid = w->n_fluid;
     const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1], *rho = w->rho, *m = w->mass;
-    const double sigma = sph_kernel_sigma(2, w->h), inv_h = 1.0 / w->h;
+    const double inv_h = 1.0 / w->h;
     const cell_block b = block_at(g, xg, yg);
     for (int yy = b.y0; yy <= b.y1; yy++) {
         const int kb = g->cell_start[yy * b.ncx + b.x0], ke = g->cell_start[yy * b.ncx + b.x1 + 1];
@@ -147,7 +147,7 @@ static ghost_sums gather_at(const sph_world *w, const sph_pair_consts *k, double
             if (j >= n_fluid) continue;
             const double dx = xg - x[j], dy = yg - y[j], r2 = dx * dx + dy * dy;
             if (r2 >= k->h2x4) continue;
-            const double W = sigma * sph_spline_f(sqrt(r2) * inv_h);
+            const double W = sph_pair_W(k, sqrt(r2) * inv_h);
             const double F = sph_pair_F(k, r2); /* grad_g W = F (x_g - x_f) */
             const double gx = F * dx, gy = F * dy, V = m[j] / rho[j];
             const double row[3] = {W, gx, gy}, col[3] = {1.0, -dx, -dy};

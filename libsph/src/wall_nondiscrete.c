@@ -68,15 +68,6 @@ typedef struct nondiscrete_state {
     double *dgamma; /* d gamma / dt of the last rate evaluation, per fluid particle */
 } nondiscrete_state;
 
-/* int_0^q f(p) p dp, for the kernel mass beyond a distance along a ray */
-static double spline_moment(double q)
-{
-    if (q >= 2.0) return 0.35;
-    if (q <= 1.0) return q * q * (0.5 - q * q * (0.375 - 0.15 * q));
-    const double t = 2.0 - q, t4 = t * t * t * t;
-    return 0.275 + 0.25 * (0.3 - (0.5 * t4 - 0.2 * t4 * t));
-}
-
 /* gamma at particle i: one minus the kernel mass behind the walls, summed
  * over rays from the particle (the solid starts where the ray first enters
  * a wall); the midpoint rule in angle converges as 1/K^2 here. */
@@ -84,6 +75,7 @@ static double initial_gamma(const sph_world *w, int i)
 {
     enum { K = 2048 };
     const double h = w->h, xi = w->pos[0][i], yi = w->pos[1][i];
+    const double whole = sph_kernel_moment(w->kernel, 2.0); /* the kernel mass per radian */
     double solid = 0.0;
     for (int a = 0; a < K; a++) {
         const double th = (a + 0.5) * (2.0 * 3.14159265358979323846 / K);
@@ -101,10 +93,10 @@ static double initial_gamma(const sph_world *w, int i)
             const double along = ((xi + d * dx - s->a[0]) * tx + (yi + d * dy - s->a[1]) * ty) / len2;
             if (along >= 0.0 && along <= 1.0) smin = d;
         }
-        solid += 0.35 - spline_moment(smin / h);
+        solid += whole - sph_kernel_moment(w->kernel, smin / h);
     }
-    /* the whole support holds 2 pi sigma h^2 * 0.35 = 1 */
-    return 1.0 - solid / (K * 0.35);
+    /* the whole support holds 2 pi norm h^2 * moment(2) = 1 */
+    return 1.0 - solid / (K * whole);
 }
 
 static sph_status init(sph_world *w)
@@ -152,6 +144,7 @@ static void add_rates(sph_world *w)
     const nondiscrete_params *pm = w->wall_params;
     const double eps2 = pm->eps * pm->eps * h * h;
     const int hl = pm->pressure == JOUKOWSKY_HL;
+    const sph_kernel kern = w->kernel;
     double *dgamma = ((nondiscrete_state *)w->wall_state)->dgamma;
     const sph_wall_segment *walls = w->walls;
     const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
@@ -193,7 +186,8 @@ static void add_rates(sph_world *w)
             const double len = sqrt(tx * tx + ty * ty);
             const double along = (dx * tx + dy * ty) / len; /* foot of the perpendicular */
             /* WI of Eq. 11 over the segment, units 1/m */
-            const double wi = sph_wall_integral_segment(l * inv_h, -along * inv_h, (len - along) * inv_h) * inv_h;
+            const double wi =
+                sph_wall_integral_segment_of(kern, l * inv_h, -along * inv_h, (len - along) * inv_h) * inv_h;
             if (!(wi > 0.0)) continue;
             const double vbx = vx[i] - s->velocity[0], vby = vy[i] - s->velocity[1]; /* v_ib */
             const double vn = vbx * nx + vby * ny;

@@ -54,6 +54,7 @@ sph_world_def sph_default_world_def(void)
     d.diffusion = 0.4;  /* Eq. 16 */
     d.visc_eps = 0.1;
     d.eos = SPH_EOS_LINEAR;
+    d.kernel = SPH_KERNEL_CUBIC;
     d.tait_gamma = 7.0;
     d.xsph = 0.0;
     d.integrator = SPH_INTEGRATOR_VERLET;
@@ -205,6 +206,9 @@ static sph_status validate_def(sph_world *w, const sph_world_def *def)
     NEED_POSITIVE(visc_eps);
     if (!sph_eos_name((int)def->eos))
         return sph_fail(w, SPH_ERR_INVALID, "def.eos %d is not a known equation of state", (int)def->eos);
+    if (!sph_kernel_name((int)def->kernel))
+        return sph_fail(w, SPH_ERR_INVALID, "def.kernel %d is not a known kernel (0 = cubic, 1 = wendland)",
+                        (int)def->kernel);
     if (!(def->tait_gamma >= 1.0 && def->tait_gamma <= 20.0))
         return sph_fail(w, SPH_ERR_INVALID, "def.tait_gamma must be in [1, 20], got %g", def->tait_gamma);
     if (!(def->xsph >= 0.0 && def->xsph <= 1.0))
@@ -358,6 +362,7 @@ static sph_status setup(sph_world *w, const sph_world_def *def)
     w->diffusion_hydrostatic = def->diffusion_hydrostatic;
     w->visc_eps = def->visc_eps;
     w->eos = def->eos;
+    w->kernel = def->kernel;
     w->tait_gamma = def->tait_gamma;
     w->xsph = def->xsph;
     w->integrator = def->integrator;
@@ -608,6 +613,11 @@ static uint64_t params_hash(const sph_world *w)
     if (w->eos != SPH_EOS_LINEAR || w->xsph != 0.0) {
         const double more[] = {(double)w->eos, w->tait_gamma, w->xsph};
         hsh = hash_bytes(hsh, more, sizeof more);
+    }
+    /* the kernel, likewise: only when not the cubic spline */
+    if (w->kernel != SPH_KERNEL_CUBIC) {
+        const double kern = (double)w->kernel;
+        hsh = hash_bytes(hsh, &kern, sizeof kern);
     }
     /* the wall method and its own parameters */
     hsh = hash_bytes(hsh, w->wall->name, strlen(w->wall->name));

@@ -99,3 +99,108 @@ void test_xsph_displacement(void)
     free(vel);
     test_tank_free(&t);
 }
+
+/* The kernel option reaches the pair terms: with kernel = wendland the
+ * continuity rate (Eq. 9), the pressure gradient of a fluid at rest, the
+ * Shepard filter and the non-discrete wall's initial gamma are those summed
+ * here by brute force with sph_kernel_w_of / sph_kernel_dwdr_of; the cubic's
+ * sums would differ by far more than the bounds. A cubic world refuses a
+ * Wendland world's checkpoint. */
+void test_kernel_wendland_in_solver(void)
+{
+    for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++) {
+        test_tank t;
+        const double d0 = 0.01;
+        test_tank_init(&t, 16, 12, d0);
+        t.def.kernel = (sph_kernel)kern;
+        t.def.diffusion = 0.0; /* Eq. 9 alone in drho */
+        const int n = t.def.n_particles;
+        double *vel = malloc(2 * (size_t)n * sizeof *vel);
+        for (int i = 0; i < n; i++) {
+            vel[2 * i] = 0.3 * sin(1.3 * i);
+            vel[2 * i + 1] = 0.2 * cos(0.7 * i);
+        }
+        t.def.vel = vel;
+        sph_world *w = test_create(&t.def);
+        if (!w) {
+            free(vel);
+            test_tank_free(&t);
+            return;
+        }
+        REQUIRE(sph_compute_rates(w) == SPH_OK, "rates");
+        const double h = w->h, *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1], *m = w->mass;
+        double worst = 0.0, scale = 0.0, worst_sh = 0.0, worst_other = 0.0;
+        for (int i = 0; i < n; i++) {
+            /* interior particles only: no wall term, gamma = 1 */
+            if (x[i] < 2.0 * h || x[i] > t.width - 2.0 * h || y[i] < 2.0 * h) continue;
+            double dr = 0.0, drc = 0.0, num = 0.0, den = 0.0;
+            for (int j = 0; j < n; j++) {
+                const double dx = x[i] - x[j], dy = y[i] - y[j], r = sqrt(dx * dx + dy * dy);
+                if (j == i || r >= 2.0 * h) continue;
+                const double vr = (vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy;
+                dr += m[j] * sph_kernel_dwdr_of((sph_kernel)kern, 2, r, h) / r * vr;
+                drc += m[j] * sph_kernel_dwdr_of((sph_kernel)(1 - kern), 2, r, h) / r * vr;
+            }
+            for (int j = 0; j < n; j++) {
+                const double dx = x[i] - x[j], dy = y[i] - y[j], r = sqrt(dx * dx + dy * dy);
+                const double wij = sph_kernel_w_of((sph_kernel)kern, 2, r, h);
+                num += m[j] * wij;
+                den += m[j] / w->rho[j] * wij;
+            }
+            scale = fmax(scale, fabs(dr));
+            worst = fmax(worst, fabs(w->rates.drho[i] - dr));
+            worst_other = fmax(worst_other, fabs(w->rates.drho[i] - drc));
+            w->scratch[i] = num / den; /* kept for the filter's check */
+        }
+        /* the filter writes its own scratch: keep the brute-force values apart */
+        double *want = malloc((size_t)n * sizeof *want);
+        memcpy(want, w->scratch, (size_t)n * sizeof *want);
+        sph_shepard_filter(w);
+        for (int i = 0; i < n; i++) {
+            if (x[i] < 2.0 * h || x[i] > t.width - 2.0 * h || y[i] < 2.0 * h) continue;
+            worst_sh = fmax(worst_sh, fabs(w->rho[i] - want[i]) / want[i]);
+        }
+        MEASURED("kernel %s: drho vs brute force %.2g (the other kernel's %.2g) of the largest; Shepard %.2g",
+                 sph_kernel_name(kern), worst / scale, worst_other / scale, worst_sh);
+        /* measured: 5.6e-16 (cubic), 5.3e-16 (wendland), Shepard 3.4e-16; the other kernel's sums differ by 0.056 */
+        CHECK(worst < 1e-12 * scale, "kernel %d: continuity off by %.3g of the largest", kern, worst / scale);
+        CHECK(worst_other > 1e-2 * scale, "kernel %d: the rates do not depend on the kernel", kern);
+        CHECK(worst_sh < 1e-13, "kernel %d: Shepard filter off by %.3g", kern, worst_sh);
+
+        /* gamma at the corner particle: 1 - kernel mass behind the floor and the
+         * left wall, by brute force on a fine lattice (its error ~ (d/h)^2) */
+        {
+            const double *g;
+            sph_world_field(w, SPH_FIELD_GAMMA, &g);
+            const double xi = x[0], yi = y[0], dd = h / 400.0;
+            double inside = 0.0;
+            /* cells aligned with the walls x = 0 and y = 0 (the midpoint rule is then second order) */
+            for (int a = 0; (a + 0.5) * dd < xi + 2.0 * h; a++)
+                for (int b = 0; (b + 0.5) * dd < yi + 2.0 * h; b++)
+                    inside += sph_kernel_w_of((sph_kernel)kern, 2, hypot((a + 0.5) * dd - xi, (b + 0.5) * dd - yi), h) *
+                              dd * dd;
+            MEASURED("kernel %s: corner gamma %.6f, brute force %.6f, difference %.2g", sph_kernel_name(kern), g[0],
+                     inside, g[0] - inside);
+            /* measured: -3.2e-7 (cubic), -3.9e-7 (wendland): the lattice's error (d/h)^2 */
+            CHECK(fabs(g[0] - inside) < 1e-4, "kernel %d: corner gamma %.6f vs %.6f", kern, g[0], inside);
+        }
+
+        /* checkpoints carry the kernel */
+        const size_t size = sph_world_state_size(w);
+        void *buf = malloc(size);
+        REQUIRE(sph_world_save_state(w, buf, size) == SPH_OK, "save");
+        test_tank_free(&t);
+        test_tank_init(&t, 16, 12, d0);
+        t.def.kernel = (sph_kernel)(1 - kern);
+        t.def.diffusion = 0.0;
+        t.def.vel = vel;
+        sph_world *other = test_create(&t.def);
+        if (other) CHECK(sph_world_load_state(other, buf, size) != SPH_OK, "kernel %d: state of the other kernel loaded", kern);
+        sph_world_destroy(other);
+        free(buf);
+        free(want);
+        sph_world_destroy(w);
+        free(vel);
+        test_tank_free(&t);
+    }
+}

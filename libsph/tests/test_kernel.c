@@ -1,5 +1,5 @@
-/* Tests of kernel.c: the cubic spline kernel and the wall integrals of the
- * non-discrete wall (Eqs. 11-12 of Petkovsek et al. 2010).
+/* Tests of kernel.c: the cubic spline and Wendland C2 kernels and the wall
+ * integrals of the non-discrete wall (Eqs. 11-12 of Petkovsek et al. 2010).
  *
  * The wall integrals are checked against reference quadratures written here
  * that integrate sph_kernel_w itself, in long double, with a Gauss-Legendre
@@ -9,7 +9,9 @@
  * Positions are in units of h as in sph.h: q = l/h, u, v along the wall. */
 #include <math.h>
 #include <stdint.h>
+#include <string.h>
 
+#include "internal.h" /* sph_kernel_moment */
 #include "sph/sph.h"
 #include "test.h"
 
@@ -79,10 +81,11 @@ static double rel_err(double got, long double want)
  * in 3D). mode 0: sph_kernel_w itself. mode 1: the spline written out here in
  * long double with 2 - r = (d2 - s^2) / (2 + r), d2 = 4 - Q2 given exactly,
  * for q so close to 2 (2 - q < 1e-6) that even r in long double is not
- * accurate enough. */
+ * accurate enough (the Wendland kernel likewise, (w/2)^4 (5 - 2w), w = 2 - r). */
 typedef struct ref_ctx {
     int dim, mode;
     double h;
+    sph_kernel kernel; /* cubic when left out */
 } ref_ctx;
 
 static long double ref_w(const ref_ctx *c, long double Q2, long double d2, long double s)
@@ -93,8 +96,13 @@ static long double ref_w(const ref_ctx *c, long double Q2, long double d2, long 
          * rounding of r to double is undone to first order with dW/dr */
         long double rh = r * c->h;
         double rd = (double)rh, hd = pow(c->h, c->dim);
-        return (long double)hd * (sph_kernel_w(c->dim, rd, c->h) +
-                                  (long double)sph_kernel_dwdr(c->dim, rd, c->h) * (rh - rd));
+        return (long double)hd * (sph_kernel_w_of(c->kernel, c->dim, rd, c->h) +
+                                  (long double)sph_kernel_dwdr_of(c->kernel, c->dim, rd, c->h) * (rh - rd));
+    }
+    if (c->kernel == SPH_KERNEL_WENDLAND) {
+        long double alpha = c->dim == 2 ? 7.0L / (4.0L * PI_L) : 21.0L / (16.0L * PI_L);
+        long double w = (d2 - s * s) / (2.0L + r), w2 = 0.25L * w * w;
+        return w > 0.0L ? alpha * w2 * w2 * (5.0L - 2.0L * w) : 0.0L;
     }
     long double sig = c->dim == 2 ? 10.0L / (7.0L * PI_L) : 1.0L / PI_L;
     if (r < 1.0L) return sig * (1.0L - 1.5L * r * r + 0.75L * r * r * r);
@@ -219,7 +227,7 @@ static long double rect_inner(const void *ctx, long double u)
 
 static long double ref_rect(double q, double u0, double u1, double v0, double v1)
 {
-    rect_ctx c = {{3, 0, 1.0}, q, v0, v1};
+    rect_ctx c = {{3, 0, 1.0, SPH_KERNEL_CUBIC}, q, v0, v1};
     long double ql = q, kinks[6];
     int nk = 0;
     double vs[3] = {0.0, v0, v1};
@@ -336,7 +344,7 @@ void test_wall_integral_infinite_2d(void)
     gl_init();
     double qs[256];
     int nq = sweep_q(qs);
-    const ref_ctx kern = {2, 0, 1.0};
+    const ref_ctx kern = {2, 0, 1.0, SPH_KERNEL_CUBIC};
     double worst = 0.0, worst_q = 0.0;
     for (int i = 0; i < nq; i++) {
         double q = qs[i];
@@ -349,7 +357,7 @@ void test_wall_integral_infinite_2d(void)
              worst_q, nq);
 
     /* the same for h = 1.2 d0: WI * h = h^2 int W(h sqrt(q^2 + u^2)) du */
-    const ref_ctx kern_h = {2, 0, 1.2 * 0.001143};
+    const ref_ctx kern_h = {2, 0, 1.2 * 0.001143, SPH_KERNEL_CUBIC};
     const double qh[5] = {0.0, 0.4, 1.0, 1.3, 1.9};
     for (int i = 0; i < 5; i++) {
         double q = qh[i];
@@ -358,7 +366,7 @@ void test_wall_integral_infinite_2d(void)
     }
 
     /* q within 1e-6 .. 1e-12 of 2: reference with the long double spline */
-    const ref_ctx careful = {2, 1, 1.0};
+    const ref_ctx careful = {2, 1, 1.0, SPH_KERNEL_CUBIC};
     double worst2 = 0.0;
     for (int k = 6; k <= 12; k++) {
         double q = 2.0 - pow(10.0, -k);
@@ -438,7 +446,7 @@ void test_wall_integral_infinite_3d(void)
             double q = qs[i];
             if (ih == 1 && i % 10) continue;
             /* the plane in polar coordinates about the foot, radius rho */
-            radial_ctx c = {{3, 0, hs[ih]}, q};
+            radial_ctx c = {{3, 0, hs[ih], SPH_KERNEL_CUBIC}, q};
             long double ql = q, kinks[1];
             int nk = 0;
             if (q < 1.0) kinks[nk++] = sqrtl(1.0L - ql * ql);
@@ -473,7 +481,7 @@ void test_wall_integral_infinite_3d(void)
 /* one segment compared against the reference; returns the relative error */
 static double check_segment(double q, double u0, double u1, int mode)
 {
-    const ref_ctx c = {2, mode, 1.0};
+    const ref_ctx c = {2, mode, 1.0, SPH_KERNEL_CUBIC};
     long double ref = ref_line_q(&c, q, u0, u1);
     double got = sph_wall_integral_segment(q, u0, u1), e = rel_err(got, ref);
     CHECK(e < 1e-10, "q %.17g [%.17g, %.17g]: %.17g, reference %.17Lg, rel %.3g", q, u0, u1, got,
@@ -637,4 +645,226 @@ void test_wall_integral_rect_3d(void)
     CHECK(isnan(sph_wall_integral_rect(0.5, -1.0, 1.0, 1.0, -1.0)), "v0 > v1");
     CHECK(isnan(sph_wall_integral_rect(NAN, -1.0, 1.0, -1.0, 1.0)), "q NaN");
     CHECK(isnan(sph_wall_integral_rect(0.5, -1.0, 1.0, NAN, 1.0)), "v0 NaN");
+}
+
+/* ------------------------------------------------------- Wendland C2 kernel */
+
+/* Wendland C2 written out here in long double: f_w(q) = (1 - q/2)^4 (2q + 1) */
+static long double wendland_ld(int dim, long double r, long double h)
+{
+    long double q = r / h;
+    if (!(q < 2.0L)) return 0.0L;
+    long double a = dim == 2 ? 7.0L / (4.0L * PI_L * h * h) : 21.0L / (16.0L * PI_L * h * h * h);
+    long double t = 1.0L - 0.5L * q;
+    return a * t * t * t * t * (2.0L * q + 1.0L);
+}
+
+void test_wendland_kernel(void)
+{
+    gl_init();
+    const sph_kernel wk = SPH_KERNEL_WENDLAND;
+    const double hs[2] = {1.0, 1.2 * 0.001143};
+    double worst = 0.0, worst_fd = 0.0, worst_ld = 0.0;
+    for (int ih = 0; ih < 2; ih++) {
+        const double h = hs[ih];
+        /* 2 pi r W and 4 pi r^2 W are polynomials of degree 6 and 7 on [0, 2h]:
+         * 20 points on two panels are exact */
+        long double i2 = 0.0L, i3 = 0.0L;
+        for (int p = 0; p < 2; p++)
+            for (int k = 0; k < NG; k++) {
+                long double r = h * (p + 0.5L * (1.0L + gl_x[k])), wgt = 0.5L * h * gl_w[k];
+                i2 += wgt * 2.0L * PI_L * r * sph_kernel_w_of(wk, 2, (double)r, h);
+                i3 += wgt * 4.0L * PI_L * r * r * sph_kernel_w_of(wk, 3, (double)r, h);
+            }
+        /* measured: 2.2e-16 */
+        CHECK(fabsl(i2 - 1.0L) < 1e-13L, "2D integral of W = %.17Lg (h = %g)", i2, h);
+        CHECK(fabsl(i3 - 1.0L) < 1e-13L, "3D integral of W = %.17Lg (h = %g)", i3, h);
+        worst = fmax(worst, (double)fmaxl(fabsl(i2 - 1.0L), fabsl(i3 - 1.0L)));
+        CHECK_REL(sph_kernel_w_of(wk, 2, 0.0, h), 7.0 / (4.0 * PI_D * h * h), 1e-15, 0.0);
+        CHECK_REL(sph_kernel_w_of(wk, 3, 0.0, h), 21.0 / (16.0 * PI_D * h * h * h), 1e-15, 0.0);
+        for (int dim = 2; dim <= 3; dim++) {
+            const double scale = sph_kernel_w_of(wk, dim, 0.0, h) / h, d = 1e-5 * h;
+            CHECK(sph_kernel_w_of(wk, dim, 2.0 * h, h) == 0.0, "W(2h)");
+            /* the polynomial is positive again beyond 2h: it must not leak out */
+            CHECK(sph_kernel_w_of(wk, dim, 2.5 * h, h) == 0.0, "W beyond 2h");
+            CHECK(sph_kernel_dwdr_of(wk, dim, 2.5 * h, h) == 0.0, "dW/dr beyond 2h");
+            CHECK(sph_kernel_w_of(wk, dim, INFINITY, h) == 0.0, "W(inf)");
+            CHECK(sph_kernel_dwdr_of(wk, dim, 0.0, h) == 0.0, "dW/dr at 0");
+            int positive = 0;
+            for (int i = 0; i < 1000; i++) {
+                const double r = 2.2 * h * (i + 0.5) / 1000.0;
+                const double g = sph_kernel_dwdr_of(wk, dim, r, h);
+                if (g > 0.0) positive++;
+                /* against the peak: near 2h, W is ill-conditioned in r (the rounding of q = r/h) */
+                const long double want = wendland_ld(dim, r, h);
+                worst_ld = fmax(worst_ld, (double)(fabsl(sph_kernel_w_of(wk, dim, r, h) - want) / wendland_ld(dim, 0.0L, h)));
+                if (r <= d) continue;
+                const double fd = (sph_kernel_w_of(wk, dim, r + d, h) - sph_kernel_w_of(wk, dim, r - d, h)) / (2.0 * d);
+                const double e = fabs(fd - g) / scale;
+                worst_fd = fmax(worst_fd, e);
+                /* measured: 1.2e-10 of alpha/h (the difference's own error, d^2 f''') */
+                CHECK(e < 1e-8, "dim %d h %g r/h %g: dW/dr %.17g, difference %.17g", dim, h, r / h, g, fd);
+            }
+            CHECK(positive == 0, "dW/dr > 0 at %d points (dim %d)", positive, dim);
+            /* the slope's peak: f_w' = -5q(1 - q/2)^3 is least at q = 2/3: -5 (2/3) (2/3)^3 */
+            CHECK_REL(sph_kernel_dwdr_of(wk, dim, 2.0 / 3.0 * h, h), -5.0 * pow(2.0 / 3.0, 4.0) * scale, 1e-14, 0.0);
+        }
+    }
+    MEASURED("Wendland normalisation |integral - 1| <= %.2g (2D and 3D, h = 1 and 1.2 d0)", worst);
+    MEASURED("Wendland dW/dr vs central difference (step 1e-5 h): worst %.2g of alpha/h", worst_fd);
+    MEASURED("Wendland W vs the long double form: worst %.2g of W(0)", worst_ld);
+    /* measured: 2.2e-16 */
+    CHECK(worst_ld < 1e-14, "W vs the long double form: %.3g of W(0)", worst_ld);
+
+    /* the mass within q h per radian (the non-discrete wall's initial gamma) */
+    double worst_m = 0.0;
+    for (int i = 0; i <= 200; i++) {
+        const double q = i / 100.0;
+        long double ref = 0.0L; /* int_0^q f_w(p) p dp, exact by 20 points (degree 6) */
+        for (int k = 0; k < NG; k++) {
+            long double p = 0.5L * q * (1.0L + gl_x[k]);
+            ref += 0.5L * q * gl_w[k] * p * wendland_ld(2, p, 1.0L) / (7.0L / (4.0L * PI_L));
+        }
+        const double got = sph_kernel_moment(wk, q);
+        const double e = q == 0.0 ? fabs(got) : rel_err(got, ref);
+        worst_m = fmax(worst_m, e);
+        /* measured: 2.4e-16 */
+        CHECK(e < 1e-14, "Wendland moment at q %g: %.17g vs %.17Lg", q, got, ref);
+    }
+    MEASURED("Wendland kernel moment vs quadrature: worst rel %.2g", worst_m);
+    CHECK_REL(2.0 * PI_D * 7.0 / (4.0 * PI_D) * sph_kernel_moment(wk, 2.0), 1.0, 1e-15, 0.0);
+
+    CHECK(isnan(sph_kernel_w_of((sph_kernel)2, 2, 0.5, 1.0)), "unknown kernel");
+    CHECK(isnan(sph_kernel_dwdr_of((sph_kernel)-1, 2, 0.5, 1.0)), "unknown kernel");
+    CHECK(isnan(sph_kernel_w_of(wk, 4, 0.5, 1.0)), "dim 4");
+    CHECK(isnan(sph_kernel_w_of(wk, 2, 0.5, 0.0)), "h = 0");
+    CHECK(isnan(sph_kernel_dwdr_of(wk, 2, NAN, 1.0)), "r NaN");
+    /* the cubic's entry points are the cubic's */
+    CHECK(sph_kernel_w_of(SPH_KERNEL_CUBIC, 2, 0.7, 1.1) == sph_kernel_w(2, 0.7, 1.1), "cubic");
+    CHECK(strcmp(sph_kernel_name(SPH_KERNEL_WENDLAND), "wendland") == 0 && sph_kernel_name(2) == NULL &&
+              sph_kernel_doc(SPH_KERNEL_CUBIC) != NULL && sph_kernel_doc(-1) == NULL,
+          "names");
+}
+
+/* one Wendland segment against the reference; returns the relative error */
+static double check_wendland_segment(double q, double u0, double u1, int mode)
+{
+    const ref_ctx c = {2, mode, 1.0, SPH_KERNEL_WENDLAND};
+    long double ref = ref_line_q(&c, q, u0, u1);
+    double got = sph_wall_integral_segment_of(SPH_KERNEL_WENDLAND, q, u0, u1), e = rel_err(got, ref);
+    CHECK(e < 1e-12, "q %.17g [%.17g, %.17g]: %.17g, reference %.17Lg, rel %.3g", q, u0, u1, got, ref, e);
+    return e;
+}
+
+/* The Wendland wall integrals against quadrature of sph_kernel_w_of itself:
+ * the infinite line and plane, segments of every kind, q -> 0 and q -> 2. */
+void test_wendland_wall_integrals(void)
+{
+    gl_init();
+    const sph_kernel wk = SPH_KERNEL_WENDLAND;
+    double qs[256];
+    int nq = sweep_q(qs);
+    const ref_ctx kern = {2, 0, 1.0, SPH_KERNEL_WENDLAND};
+    double worst = 0.0, worst_q = 0.0;
+    for (int i = 0; i < nq; i++) {
+        const double q = qs[i];
+        long double ref = ref_line_q(&kern, q, -INFINITY, INFINITY);
+        double got = sph_wall_integral_of(wk, 2, q), e = rel_err(got, ref);
+        if (e > worst) { worst = e; worst_q = q; }
+        CHECK(e < 1e-12, "q %.17g: %.17g, reference %.17Lg, rel %.3g", q, got, ref, e);
+    }
+    MEASURED("Wendland 2D infinite wall vs quadrature of sph_kernel_w_of: worst rel %.2g (q = %.9g, %d q)", worst,
+             worst_q, nq);
+    /* q = 0: 2 alpha h int_0^2 f_w = 2 (7 / 4 pi) (2/3) = 7 / (3 pi) */
+    CHECK_REL(sph_wall_integral_of(wk, 2, 0.0), 7.0 / (3.0 * PI_D), 1e-14, 0.0);
+    CHECK(sph_wall_integral_of(wk, 2, 2.0) == 0.0 && sph_wall_integral_of(wk, 2, 5.0) == 0.0, "q >= 2");
+
+    /* q within 1e-4 .. 1e-12 of 2: the value goes like (7/4pi)(32/63) d^4.5 */
+    const ref_ctx careful = {2, 1, 1.0, SPH_KERNEL_WENDLAND};
+    double worst2 = 0.0;
+    for (int k = 4; k <= 12; k++) {
+        const double q = 2.0 - pow(10.0, -k), d = 2.0 - q; /* d exact */
+        long double ref = ref_line_q(&careful, q, -INFINITY, INFINITY);
+        const double got = sph_wall_integral_of(wk, 2, q), e = rel_err(got, ref);
+        worst2 = fmax(worst2, e);
+        CHECK(e < 1e-12, "q = 2 - 1e-%d: %.17g vs %.17Lg", k, got, ref);
+        const double lead = 7.0 / (4.0 * PI_D) * 32.0 / 63.0 * pow(d, 4.5);
+        MEASURED("WI(2 - %g) / leading term - 1 = %.3g", d, got / lead - 1.0);
+        /* measured: -0.58 d, the next order */
+        CHECK(fabs(got / lead - 1.0) < d, "WI(2 - %g) = %.17g, leading term %.17g", d, got, lead);
+    }
+    MEASURED("Wendland 2D infinite wall at q = 2 - 1e-4 .. 2 - 1e-12: worst rel %.2g", worst2);
+
+    /* segments */
+    rng_state = 0x3e4d2010u;
+    static const double fixed[] = {0.0,      1e-300, 1e-8, 1e-4,     0.01, 0.3, 0.5,   0.7,   0.9,  0.999999,
+                                   1.0,      1.000001, 1.2, 1.5,     1.7,  1.9, 1.999, 1.9999};
+    double qq[64];
+    int n = 0;
+    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) qq[n++] = fixed[i];
+    for (int i = 0; i < 20; i++) qq[n++] = rng_uniform(0.0, 2.0);
+    double worst_s = 0.0, worst_add = 0.0;
+    int count = 0;
+    for (int i = 0; i < n; i++) {
+        const double q = qq[i];
+        const double s1 = q < 1.0 ? sqrt(1.0 - q * q) : 0.0, s2 = sqrt((2.0 - q) * (2.0 + q));
+        double segs[][2] = {{0.0, s1},           {-s1, s1},         {0.3 * s1, 0.6 * s1},
+                            {0.5 * s1, 0.9 * s2}, {-0.9 * s2, -0.2}, {s1, s2},
+                            {0.99 * s2, INFINITY}, {-INFINITY, -0.3}, {0.2, INFINITY},
+                            {-INFINITY, 0.0},   {-INFINITY, INFINITY}, {-0.1, 0.25}};
+        for (size_t k = 0; k < sizeof segs / sizeof segs[0]; k++) {
+            if (!(segs[k][0] < segs[k][1])) continue;
+            worst_s = fmax(worst_s, check_wendland_segment(q, segs[k][0], segs[k][1], 0));
+            count++;
+        }
+        for (int k = 0; k < 30; k++) {
+            double a = rng_uniform(-2.6, 2.6), b = rng_uniform(-2.6, 2.6), c = rng_uniform(-2.6, 2.6);
+            if (a > b) { double t = a; a = b; b = t; }
+            if (b > c) { double t = b; b = c; c = t; }
+            if (a > b) { double t = a; a = b; b = t; }
+            worst_s = fmax(worst_s, check_wendland_segment(q, a, c, 0));
+            count++;
+            const double ab = sph_wall_integral_segment_of(wk, q, a, b), bc = sph_wall_integral_segment_of(wk, q, b, c);
+            const double ac = sph_wall_integral_segment_of(wk, q, a, c);
+            const double ea = ac == 0.0 ? fabs(ab + bc) : fabs(ab + bc - ac) / ac;
+            worst_add = fmax(worst_add, ea);
+            CHECK(ea < 1e-12, "q %g: [%g,%g] + [%g,%g] = %.17g, [%g,%g] = %.17g", q, a, b, b, c, ab + bc, a, c, ac);
+            CHECK(sph_wall_integral_segment_of(wk, q, -c, -a) == ac, "q %g: [%g,%g] mirrored", q, a, c);
+        }
+        CHECK_REL(sph_wall_integral_segment_of(wk, q, -INFINITY, INFINITY), sph_wall_integral_of(wk, 2, q), 1e-15, 0.0);
+        CHECK(sph_wall_integral_segment_of(wk, q, s2 * (1.0 + 1e-15), INFINITY) == 0.0, "beyond the support");
+    }
+    for (int k = 6; k <= 10; k += 2) {
+        const double q = 2.0 - pow(10.0, -k), s2 = sqrt((2.0 - q) * (2.0 + q));
+        double segs[][2] = {{-INFINITY, INFINITY}, {-0.5 * s2, 0.3 * s2}, {0.2 * s2, 0.9 * s2}, {0.0, 1.0}};
+        for (int j = 0; j < 4; j++) worst_s = fmax(worst_s, check_wendland_segment(q, segs[j][0], segs[j][1], 1));
+    }
+    MEASURED("Wendland 2D segments vs quadrature: worst rel %.2g over %d segments", worst_s, count);
+    MEASURED("Wendland 2D segments: [a,b] + [b,c] vs [a,c]: worst rel %.2g", worst_add);
+
+    /* the plane (3D), in polar coordinates about the foot */
+    double worst3 = 0.0;
+    for (int i = 0; i < nq; i++) {
+        const double q = qs[i];
+        radial_ctx c = {{3, 0, 1.0, SPH_KERNEL_WENDLAND}, q};
+        long double ql = q, kinks[1];
+        int nk = 0;
+        if (q < 1.0) kinks[nk++] = sqrtl(1.0L - ql * ql);
+        long double umax = sqrtl((2.0L - ql) * (2.0L + ql));
+        long double ref = 0.5L * ref_outer(radial, &c, q, kinks, nk, umax, -INFINITY, INFINITY);
+        const double got = sph_wall_integral_of(wk, 3, q), e = rel_err(got, ref);
+        worst3 = fmax(worst3, e);
+        CHECK(e < 1e-12, "3D q %.17g: %.17g, reference %.17Lg", q, got, ref);
+    }
+    MEASURED("Wendland 3D infinite wall vs quadrature: worst rel %.2g", worst3);
+    CHECK_REL(sph_wall_integral_of(wk, 3, 0.0), 0.75, 1e-15, 0.0); /* (21/8)(2/7) */
+
+    /* the cubic's entry points keep meaning the cubic's */
+    CHECK(sph_wall_integral_of(SPH_KERNEL_CUBIC, 2, 0.4) == sph_wall_integral(2, 0.4), "cubic 2D");
+    CHECK(sph_wall_integral_segment_of(SPH_KERNEL_CUBIC, 0.4, -0.3, 1.0) == sph_wall_integral_segment(0.4, -0.3, 1.0),
+          "cubic segment");
+    CHECK(isnan(sph_wall_integral_of((sph_kernel)5, 2, 0.5)), "unknown kernel");
+    CHECK(isnan(sph_wall_integral_segment_of((sph_kernel)5, 0.5, 0.0, 1.0)), "unknown kernel");
+    CHECK(isnan(sph_wall_integral_of(wk, 2, -0.1)) && isnan(sph_wall_integral_of(wk, 1, 0.5)), "q < 0, dim 1");
+    CHECK(isnan(sph_wall_integral_segment_of(wk, 0.5, 1.0, -1.0)), "u0 > u1");
 }

@@ -21,6 +21,8 @@ const char *test_current = "";
     X(wall_integral_infinite_3d, 0)     \
     X(wall_integral_segment_2d, 0)      \
     X(wall_integral_rect_3d, 0)         \
+    X(wendland_kernel, 0)               \
+    X(wendland_wall_integrals, 0)       \
     X(neighbours_brute_force, 0)        \
     X(threads_bitwise, 1)               \
     X(checkpoint_bitwise, 1)            \
@@ -42,6 +44,7 @@ const char *test_current = "";
     X(integrator_order, 0)              \
     X(eos_tait, 0)                      \
     X(xsph_displacement, 0)             \
+    X(kernel_wendland_in_solver, 0)     \
     X(repulsive_potential_gives_force, 0) \
     X(still_tank_every_method, 1)      \
     X(adami_wall_pressure_hydrostatic, 0) \

@@ -63,10 +63,12 @@ void test_neighbours_brute_force(void)
           missing);
 }
 
-static unsigned long long run_hash(int threads, sph_integrator integrator, const char *method, long steps)
+static unsigned long long run_hash(int threads, sph_integrator integrator, const char *method, long steps,
+                                   sph_kernel kernel)
 {
     test_tank t;
     test_tank_init(&t, 30, 15, 0.005);
+    t.def.kernel = kernel;
     t.def.n_threads = threads;
     t.def.integrator = integrator;
     t.def.wall_method = method;
@@ -86,18 +88,21 @@ static unsigned long long run_hash(int threads, sph_integrator integrator, const
 }
 
 /* Bitwise the same state after many steps on 1, 2 and 4 threads, for every
- * wall method and every integrator. */
+ * wall method and every integrator, and with the Wendland kernel (Verlet). */
 void test_threads_bitwise(void)
 {
     for (int m = 0; m < sph_wall_method_count(); m++)
-        for (int integ = 0; sph_integrator_name(integ); integ++) {
-            const char *name = sph_wall_method_name(m);
-            unsigned long long h1 = run_hash(1, (sph_integrator)integ, name, 200);
-            unsigned long long h2 = run_hash(2, (sph_integrator)integ, name, 200);
-            unsigned long long h4 = run_hash(4, (sph_integrator)integ, name, 200);
-            CHECK(h1 == h2 && h1 == h4, "%s, integrator %d: hashes %llx (1 thread) %llx (2) %llx (4)", name, integ,
-                  h1, h2, h4);
-        }
+        for (int integ = 0; sph_integrator_name(integ); integ++)
+            for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++) {
+                if (kern == SPH_KERNEL_WENDLAND && integ != SPH_INTEGRATOR_VERLET) continue;
+                const char *name = sph_wall_method_name(m);
+                const sph_kernel k = (sph_kernel)kern;
+                unsigned long long h1 = run_hash(1, (sph_integrator)integ, name, 200, k);
+                unsigned long long h2 = run_hash(2, (sph_integrator)integ, name, 200, k);
+                unsigned long long h4 = run_hash(4, (sph_integrator)integ, name, 200, k);
+                CHECK(h1 == h2 && h1 == h4, "%s, integrator %d, kernel %d: hashes %llx (1 thread) %llx (2) %llx (4)",
+                      name, integ, kern, h1, h2, h4);
+            }
 }
 
 /* Another allowed value of a wall method's parameter. */
@@ -198,6 +203,8 @@ void test_bad_input_errors(void)
 
     BROKEN(d.cookie = 0, SPH_ERR_INVALID, "sph_default_world_def");
     BROKEN(d.d0 = 0.0, SPH_ERR_INVALID, "d0");
+    BROKEN(d.kernel = (sph_kernel)2, SPH_ERR_INVALID, "def.kernel 2 is not a known kernel");
+    BROKEN(d.kernel = (sph_kernel)-1, SPH_ERR_INVALID, "def.kernel");
     BROKEN(d.d0 = -1.0, SPH_ERR_INVALID, "d0");
     BROKEN(d.d0 = nan, SPH_ERR_INVALID, "d0");
     BROKEN(d.h_over_d0 = 0.0, SPH_ERR_INVALID, "h_over_d0");
@@ -506,12 +513,14 @@ void test_laminar_shear_decay(void)
  * dynamic wall particles (the trimmed rows, the masked wall entries). */
 void test_fast_loop_matches_reference(void)
 {
+    for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++)
     for (int layout = 0; layout < 2; layout++)
         for (int visc = 0; visc < SPH_VISCOSITY_LAMINAR_SPS; visc++) {
             test_tank t;
             const double d0 = 0.005;
             test_tank_init(&t, 30, 15, d0);
             t.def.viscosity = (sph_viscosity)visc;
+            t.def.kernel = (sph_kernel)kern;
             if (layout) t.def.wall_method = "dynamic";
             double *vel = calloc(2 * (size_t)t.def.n_particles, sizeof(double));
             for (int i = 0; i < t.def.n_particles; i++) {
@@ -538,11 +547,12 @@ void test_fast_loop_matches_reference(void)
                     dmax = fmax(dmax, fabs(ref->rates.drho[i]));
                     dd = fmax(dd, fabs(fast->rates.drho[i] - ref->rates.drho[i]));
                 }
-                MEASURED("layout %d, viscosity %d: fast vs reference loop: acceleration %.2g, density rate %.2g "
-                         "(relative to the largest), %.0f pairs",
-                         layout, visc, da / amax, dd / dmax, ref->fluid_pairs);
-                CHECK(da <= 1e-12 * amax && dd <= 1e-12 * dmax, "layout %d, viscosity %d: fast loop differs by %.3g / %.3g",
-                      layout, visc, da / amax, dd / dmax);
+                MEASURED("kernel %s, layout %d, viscosity %d: fast vs reference loop: acceleration %.2g, density rate "
+                         "%.2g (relative to the largest), %.0f pairs",
+                         sph_kernel_name(kern), layout, visc, da / amax, dd / dmax, ref->fluid_pairs);
+                CHECK(da <= 1e-12 * amax && dd <= 1e-12 * dmax,
+                      "kernel %d, layout %d, viscosity %d: fast loop differs by %.3g / %.3g", kern, layout, visc,
+                      da / amax, dd / dmax);
                 CHECK(fast->fluid_pairs == ref->fluid_pairs && fast->fluid_pairs > 0, "layout %d: pairs %g vs %g",
                       layout, fast->fluid_pairs, ref->fluid_pairs);
                 CHECK(fabs(fast->rates.visc_max - ref->rates.visc_max) <= 1e-12 * ref->rates.visc_max,

@@ -53,12 +53,13 @@ static double bottom_pressure(const sph_world *w, const test_tank *t)
     return cnt ? s / cnt : NAN;
 }
 
-static tank_figures run_tank(const char *method, double settle, double until)
+static tank_figures run_tank(const char *method, sph_kernel kernel, double settle, double until)
 {
     tank_figures r = {0};
     test_tank t;
     test_tank_init(&t, 40, 20, 0.005);
     t.def.wall_method = method;
+    t.def.kernel = kernel;
     sph_world *w = test_create(&t.def);
     if (!w) {
         test_tank_free(&t);
@@ -117,17 +118,35 @@ static const tank_bounds bounds[] = {
     {"mdbc", 0.016, 0.055, 0.3, 0.48},
 };
 
+/* The same tank with the Wendland kernel (kernel = wendland). */
+static const tank_bounds wendland_bounds[] = {
+    /* measured: WND */
+    {"nondiscrete", 0.035, 0.10, 0.15, 0.45},
+    /* measured: WDY */
+    {"dynamic", 0.045, 0.15, 0.12, 0.45},
+    /* measured: WRE */
+    {"repulsive", 0.40, 0.80, 0.5, 1.5},
+    /* measured: WAD */
+    {"adami", 0.03, 0.04, 0.3, 0.6},
+    /* measured: WMD */
+    {"mdbc", 0.016, 0.055, 0.3, 0.48},
+};
+
 void test_still_tank_every_method(void)
 {
+    for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++)
     for (int m = 0; m < sph_wall_method_count(); m++) {
         const char *name = sph_wall_method_name(m);
-        const tank_bounds *bd = &bounds[0];
-        for (size_t k = 0; k < sizeof bounds / sizeof bounds[0]; k++)
-            if (strcmp(bounds[k].method, name) == 0) bd = &bounds[k];
+        const tank_bounds *table = kern == SPH_KERNEL_WENDLAND ? wendland_bounds : bounds;
+        const size_t rows = kern == SPH_KERNEL_WENDLAND ? sizeof wendland_bounds / sizeof wendland_bounds[0]
+                                                        : sizeof bounds / sizeof bounds[0];
+        const tank_bounds *bd = &table[0];
+        for (size_t k = 0; k < rows; k++)
+            if (strcmp(table[k].method, name) == 0) bd = &table[k];
         /* settle 1 s (about 10 sloshing periods of the 0.2 m tank), measure to 1.5 s */
-        tank_figures r = run_tank(name, 1.0, 1.5);
-        MEASURED("%s: bottom pressure error %.4f, max speed %.4f m/s, wall gap min %.3f d0 mean %.3f d0", name,
-                 r.p_bottom_error, r.max_speed, r.gap_min, r.gap_mean);
+        tank_figures r = run_tank(name, (sph_kernel)kern, 1.0, 1.5);
+        MEASURED("%s, kernel %s: bottom pressure error %.4f, max speed %.4f m/s, wall gap min %.3f d0 mean %.3f d0",
+                 name, sph_kernel_name(kern), r.p_bottom_error, r.max_speed, r.gap_min, r.gap_mean);
         CHECK(r.ok, "%s: the run stopped (a particle crossed a wall or the run blew up)", name);
         CHECK(r.p_bottom_error < bd->p_error, "%s: bottom pressure off by %.4f of rho g H", name, r.p_bottom_error);
         /* spurious speed, against sqrt(g H) = 1 m/s */

@@ -318,3 +318,23 @@ def test_enum_names_come_from_the_library_in_its_order():
     assert len(VISCOSITIES) == lib.SPH_VISCOSITY_LAMINAR_SPS + 1 and len(INTEGRATORS) == lib.SPH_INTEGRATOR_SYMPLECTIC + 1
     assert all(sphwall.ffi.string(lib.sph_viscosity_doc(k)) for k in range(len(VISCOSITIES)))
     assert lib.sph_viscosity_name(-1) == sphwall.ffi.NULL and lib.sph_integrator_doc(len(INTEGRATORS)) == sphwall.ffi.NULL
+
+
+def test_kernel_option_reaches_the_library():
+    from sphwall.cases import KERNELS
+
+    lib = sphwall.lib
+    assert KERNELS == ("cubic", "wendland") and KERNELS.index("wendland") == lib.SPH_KERNEL_WENDLAND
+    assert lib.sph_kernel_name(len(KERNELS)) == sphwall.ffi.NULL
+    with pytest.raises(ValueError, match="solver.kernel"):
+        small_column(kernel="gaussian").validate()
+    # the cubic written out is the default, bitwise; wendland differs from the first rate evaluation on
+    base, cubic, wend = Simulation(small_column()), Simulation(small_column(kernel="cubic")), \
+        Simulation(small_column(kernel="wendland"))
+    for s in (base, cubic, wend):
+        s.step(3)
+    assert np.array_equal(base.field("ay"), cubic.field("ay"))
+    assert not np.allclose(base.field("ay"), wend.field("ay"), rtol=1e-3)
+    # a case file round trip keeps it
+    again = Case.from_dict(small_column(kernel="wendland").to_dict())
+    assert again.solver.kernel == "wendland"

@@ -60,6 +60,9 @@ def test_state_of_another_case_is_refused(column):
     with pytest.raises(SphError) as e:
         other.load_state(a.save_state())
     assert e.value.message
+    # the kernel is part of the fingerprint
+    with pytest.raises(SphError):
+        Simulation(small_column(kernel="wendland")).load_state(a.save_state())
 
 
 def test_from_arrays_cannot_checkpoint(tmp_path, column):

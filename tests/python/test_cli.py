@@ -101,6 +101,11 @@ def test_run_a_case_file_with_overrides(tmp_path):
     assert ran.solver.eddy_a == 0.02 and ran.solver.cfl == 0.1 and ran.run.every == 10
     assert ran.solver.wall_params["nondiscrete"] == {"eps": 0.2, "pressure": "joukowsky", "renormalise": True}
     assert [int(r["step"]) for r in _series(out)] == [0, 10, 20]
+    # --kernel, and --set solver.kernel as any field
+    for flags in (["--kernel", "wendland"], ["--set", "solver.kernel=wendland"]):
+        out_k = tmp_path / ("k" + flags[0])
+        assert main(["run", str(path), "--quiet", *flags, "--max-steps", "2", "--out", str(out_k)]) == 0
+        assert sphwall.Case.load(out_k / "case.toml").solver.kernel == "wendland"
 
 
 def test_bad_input_is_a_message_and_status_1(tmp_path, capsys):
@@ -111,6 +116,8 @@ def test_bad_input_is_a_message_and_status_1(tmp_path, capsys):
     path.write_text("d0 = 0.01\n[solver]\ncfl = -1\n")
     assert main(["run", str(path), "--out", str(tmp_path / "y")]) == 1
     assert "solver.cfl" in capsys.readouterr().err
+    assert main(["run", *TINY, "--set", "solver.kernel=quintic", "--out", str(tmp_path / "z")]) == 1
+    assert "solver.kernel" in capsys.readouterr().err
     assert main(["run", str(path), "--np", "100", "--out", str(tmp_path / "y")]) == 1
     assert "--np applies to 'martin-moyce' only" in capsys.readouterr().err
 

@@ -79,6 +79,16 @@ def test_generator_input_refuses_what_sphysics_has_not():
         sph.generator_input(PeerCase(kernel="quintic"), "dynamic")
 
 
+def test_a_wendland_case_runs_wendland_on_both_sides():
+    from experiments.peers import libsph_side
+
+    case = PeerCase(kernel="wendland")
+    assert answers(sph.generator_input(case, "dynamic"))[1] == "5"  # SPHysics' i_kernel: Wendland
+    assert libsph_side.build(case, "dynamic").solver.kernel == "wendland"
+    assert libsph_side.build(CASE, "dynamic").solver.kernel == "cubic"
+    assert case.settings().startswith("wendland C2 kernel") and CASE.settings().startswith("cubic spline kernel")
+
+
 def test_missing_source_tree_says_what_to_set(tmp_path, monkeypatch):
     monkeypatch.delenv(sph.ENV, raising=False)
     with pytest.raises(sph.PeerUnavailable, match=sph.ENV):

@@ -53,6 +53,12 @@ typedef enum sph_eos {
     SPH_EOS_TAIT = 1    /* P = B ((rho/rho0)^gamma - 1), B = c^2 rho0 / gamma (Monaghan 1994; SPHysics, DualSPHysics) */
 } sph_eos;
 
+/* The smoothing kernel, support 2h either way (the cell list does not change). */
+typedef enum sph_kernel {
+    SPH_KERNEL_CUBIC = 0,   /* cubic spline (Monaghan & Lattanzio 1985), the paper's (default) */
+    SPH_KERNEL_WENDLAND = 1 /* Wendland C2 (Wendland 1995), DualSPHysics' default */
+} sph_kernel;
+
 /* A wall method's parameters are its own: it lists them (sph_wall_method_param)
  * with their defaults, ranges and units, and a def sets them by name
  * (sph_world_def.wall_params). A choice or flag is set as its index (0, 1, ...). */
@@ -121,6 +127,7 @@ typedef struct sph_world_def {
                                   0 = as printed (paper): drains the wall layer of a still tank */
     double visc_eps;       /* |r| -> sqrt(r^2 + (visc_eps h)^2) in the 1/|r| of Eq. 10; default 0.1 */
     sph_eos eos;           /* default SPH_EOS_LINEAR (Eq. 7) */
+    sph_kernel kernel;     /* default SPH_KERNEL_CUBIC (the paper); every pair term and wall integral uses it */
     double tait_gamma;     /* gamma of the Tait equation; default 7 (water; SPHysics, DualSPHysics) */
     double xsph;           /* XSPH epsilon (Monaghan 1989): particles move with v + xsph sum m_j/rho_ij (v_j - v_i) W_ij;
                               default 0 = off; SPHysics 2D always runs 0.5 */
@@ -195,6 +202,8 @@ const char *sph_viscosity_name(int viscosity);
 const char *sph_viscosity_doc(int viscosity);
 const char *sph_eos_name(int eos);
 const char *sph_eos_doc(int eos);
+const char *sph_kernel_name(int kernel);
+const char *sph_kernel_doc(int kernel);
 
 /* A def filled with the documented defaults. Set d0, the particles and the walls. */
 sph_world_def sph_default_world_def(void);
@@ -271,6 +280,10 @@ sph_status sph_world_wall_param(const sph_world *world, const char *name, double
 double sph_kernel_w(int dim, double r, double h);
 double sph_kernel_dwdr(int dim, double r, double h);  /* dW/dr, <= 0 */
 
+/* The same for either kernel (sph_kernel); NaN also for an unknown kernel. */
+double sph_kernel_w_of(sph_kernel kernel, int dim, double r, double h);
+double sph_kernel_dwdr_of(sph_kernel kernel, int dim, double r, double h);
+
 /* WI(q) * h for an infinite flat wall at distance l = q h (Eq. 11):
  * the kernel integrated over a line (dim 2) or a plane (dim 3, Eq. 12).
  * Zero for q >= 2; NaN for q < 0 or another dim. */
@@ -279,7 +292,11 @@ double sph_wall_integral(int dim, double q);
  * position along the line in units of h measured from the foot of the
  * perpendicular (u0 <= u1; infinite bounds allowed). */
 double sph_wall_integral_segment(double q, double u0, double u1);
-/* 3D: WI * h over the rectangle [u0,u1] x [v0,v1] of the plane (same units). */
+/* The two above for either kernel (sph_kernel_w_of); the cubic spline's are
+ * sph_wall_integral and sph_wall_integral_segment. NaN also for an unknown kernel. */
+double sph_wall_integral_of(sph_kernel kernel, int dim, double q);
+double sph_wall_integral_segment_of(sph_kernel kernel, double q, double u0, double u1);
+/* 3D: WI * h over the rectangle [u0,u1] x [v0,v1] of the plane (same units), cubic spline. */
 double sph_wall_integral_rect(double q, double u0, double u1, double v0, double v1);
 
 #endif /* SPH_SPH_H */
