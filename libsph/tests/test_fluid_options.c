@@ -204,3 +204,102 @@ void test_kernel_wendland_in_solver(void)
         test_tank_free(&t);
     }
 }
+
+/* The non-discrete wall takes the kernel's own WI: water at rest at a uniform
+ * pressure P, no gravity, renormalise off, so that next to the floor (and
+ * away from the side walls) the wall term of Eq. 14 is 2 P / rho WI e_n, WI
+ * the segment integral of the chosen kernel; the rest of the acceleration is
+ * the fluid's pressure sum, done here by brute force. */
+void test_kernel_wendland_wall_term(void)
+{
+    for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++) {
+        test_tank t;
+        test_tank_init(&t, 16, 8, 0.01);
+        t.def.kernel = (sph_kernel)kern;
+        t.def.gravity[1] = 0.0;
+        t.def.sound_speed = 10.0;
+        const sph_param_value off = {"renormalise", 0.0};
+        t.def.wall_params = &off;
+        t.def.n_wall_params = 1;
+        const int n = t.def.n_particles;
+        for (int i = 0; i < n; i++) t.rho[i] = 1001.0;
+        sph_world *w = test_create(&t.def);
+        if (!w) {
+            test_tank_free(&t);
+            return;
+        }
+        REQUIRE(sph_compute_rates(w) == SPH_OK, "rates");
+        const double h = w->h, *x = w->pos[0], *y = w->pos[1], *m = w->mass, P = w->p[0], rho = w->rho[0];
+        double worst = 0.0, worst_other = 0.0, scale = 0.0;
+        int near = 0;
+        for (int i = 0; i < n; i++) {
+            if (x[i] < 2.0 * h || x[i] > t.width - 2.0 * h || y[i] > 2.0 * h) continue;
+            double fy = 0.0; /* -sum m (2 P / rho^2) W'/r (y_i - y_j) */
+            for (int j = 0; j < n; j++) {
+                const double dx = x[i] - x[j], dy = y[i] - y[j], r = sqrt(dx * dx + dy * dy);
+                if (j == i || r >= 2.0 * h) continue;
+                fy -= m[j] * 2.0 * P / (rho * rho) * sph_kernel_dwdr_of((sph_kernel)kern, 2, r, h) / r * dy;
+            }
+            const double l = y[i] / h, a = -x[i] / h, b = (t.width - x[i]) / h;
+            const double want = 2.0 * P / rho * sph_wall_integral_segment_of((sph_kernel)kern, l, a, b) / h;
+            const double other = 2.0 * P / rho * sph_wall_integral_segment_of((sph_kernel)(1 - kern), l, a, b) / h;
+            const double got = w->rates.acc[1][i] - fy;
+            scale = fmax(scale, fabs(want));
+            worst = fmax(worst, fabs(got - want));
+            worst_other = fmax(worst_other, fabs(got - other));
+            near++;
+        }
+        MEASURED("kernel %s: wall term vs 2 P/rho WI over %d particles: %.2g of the largest (other kernel's WI %.2g)",
+                 sph_kernel_name(kern), near, worst / scale, worst_other / scale);
+        /* measured: 6e-16 (cubic), 3.9e-16 (wendland); the other kernel's WI is 3 % off */
+        CHECK(near > 0 && worst < 1e-12 * scale, "kernel %d: wall term off by %.3g of the largest", kern, worst / scale);
+        CHECK(worst_other > 1e-3 * scale, "kernel %d: the wall term does not depend on the kernel", kern);
+        sph_world_destroy(w);
+        test_tank_free(&t);
+    }
+}
+
+/* The adami wall's pressure (Eq. 27 of Adami et al. 2012) is a kernel-weighted
+ * mean over the fluid: with kernel = wendland each wall particle's pressure
+ * is the brute-force sum of this test with sph_kernel_w_of's weights. */
+void test_kernel_wendland_adami_sums(void)
+{
+    for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++) {
+        test_tank t;
+        test_tank_init(&t, 12, 8, 0.01);
+        t.def.kernel = (sph_kernel)kern;
+        t.def.wall_method = "adami";
+        const int n = t.def.n_particles;
+        for (int i = 0; i < n; i++) t.rho[i] *= 1.0 + 2e-4 * sin(0.9 * i); /* pressures that vary */
+        sph_world *w = test_create(&t.def);
+        if (!w) {
+            test_tank_free(&t);
+            return;
+        }
+        REQUIRE(sph_compute_rates(w) == SPH_OK, "rates");
+        const double h = w->h, *x = w->pos[0], *y = w->pos[1], g = w->gravity[1];
+        double worst = 0.0, worst_other = 0.0, scale = 0.0;
+        for (int i = w->n_fluid; i < w->n; i++) {
+            double sw[2] = {0, 0}, sp[2] = {0, 0};
+            for (int j = 0; j < w->n_fluid; j++) {
+                const double dx = x[i] - x[j], dy = y[i] - y[j], r = sqrt(dx * dx + dy * dy);
+                for (int k = 0; k < 2; k++) {
+                    const double wij = sph_kernel_w_of((sph_kernel)(k ? 1 - kern : kern), 2, r, h);
+                    sw[k] += wij;
+                    sp[k] += (w->p[j] + g * w->rho[j] * dy) * wij;
+                }
+            }
+            if (!(sw[0] > 0.0)) continue;
+            scale = fmax(scale, fabs(sp[0] / sw[0]));
+            worst = fmax(worst, fabs(w->p[i] - sp[0] / sw[0]));
+            worst_other = fmax(worst_other, fabs(w->p[i] - sp[1] / sw[1]));
+        }
+        MEASURED("kernel %s: adami wall pressures vs brute force %.2g of the largest (other kernel's weights %.2g)",
+                 sph_kernel_name(kern), worst / scale, worst_other / scale);
+        /* measured: 2.4e-16 (cubic), 4.7e-16 (wendland); the other kernel's weights 2.4e-3 */
+        CHECK(worst < 1e-12 * scale, "kernel %d: adami wall pressure off by %.3g", kern, worst / scale);
+        CHECK(worst_other > 1e-4 * scale, "kernel %d: the wall pressure does not depend on the kernel", kern);
+        sph_world_destroy(w);
+        test_tank_free(&t);
+    }
+}

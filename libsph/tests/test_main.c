@@ -45,6 +45,8 @@ const char *test_current = "";
     X(eos_tait, 0)                      \
     X(xsph_displacement, 0)             \
     X(kernel_wendland_in_solver, 0)     \
+    X(kernel_wendland_wall_term, 0)     \
+    X(kernel_wendland_adami_sums, 0)    \
     X(repulsive_potential_gives_force, 0) \
     X(still_tank_every_method, 1)      \
     X(adami_wall_pressure_hydrostatic, 0) \
