@@ -51,8 +51,8 @@ void test_eos_tait(void)
 
 /* XSPH: one Euler step with eps moves each particle by dt eps sum_j
  * m_j / rho_ij (v_j - v_i) W_ij more than without; every other rate is the
- * same, since XSPH acts on the positions only. */
-void test_xsph_displacement(void)
+ * same, since XSPH acts on the positions only. With either kernel. */
+static void xsph_displacement(sph_kernel kernel)
 {
     const double eps = 0.5;
     test_tank t;
@@ -67,6 +67,7 @@ void test_xsph_displacement(void)
     }
     t.def.vel = vel;
     t.def.dt_fixed = 1e-4;
+    t.def.kernel = kernel;
     sph_world *plain = test_create(&t.def);
     t.def.xsph = eps;
     sph_world *smooth = test_create(&t.def);
@@ -83,7 +84,7 @@ void test_xsph_displacement(void)
         double cx = 0.0, cy = 0.0;
         for (int j = 0; j < n; j++) {
             const double r = hypot(t.pos[2 * i] - t.pos[2 * j], t.pos[2 * i + 1] - t.pos[2 * j + 1]);
-            const double f = m / (0.5 * (t.rho[i] + t.rho[j])) * sph_kernel_w(2, r, h);
+            const double f = m / (0.5 * (t.rho[i] + t.rho[j])) * sph_kernel_w_of(kernel, 2, r, h);
             cx += f * (vel[2 * j] - vel[2 * i]);
             cy += f * (vel[2 * j + 1] - vel[2 * i + 1]);
         }
@@ -91,13 +92,20 @@ void test_xsph_displacement(void)
         worst = fmax(worst, hypot(dx, dy));
         largest = fmax(largest, 1e-4 * eps * hypot(cx, cy));
     }
-    MEASURED("largest XSPH displacement %.3g m, largest disagreement %.3g m", largest, worst);
+    MEASURED("kernel %s: largest XSPH displacement %.3g m, largest disagreement %.3g m", sph_kernel_name(kernel),
+             largest, worst);
     CHECK(largest > 1e-7, "the test needs XSPH to move the particles, largest %.3g m", largest);
     CHECK(worst < 1e-9 * largest + 1e-15, "XSPH displacement off by %.3g m (of %.3g)", worst, largest);
     sph_world_destroy(plain);
     sph_world_destroy(smooth);
     free(vel);
     test_tank_free(&t);
+}
+
+void test_xsph_displacement(void)
+{
+    xsph_displacement(SPH_KERNEL_CUBIC);
+    xsph_displacement(SPH_KERNEL_WENDLAND);
 }
 
 /* The kernel option reaches the pair terms: with kernel = wendland the
