@@ -62,6 +62,7 @@ VISCOSITIES = _enum_names(lib.sph_viscosity_name)
 EQUATIONS_OF_STATE = _enum_names(lib.sph_eos_name)
 LOSS_RULES = _enum_names(lib.sph_loss_name)
 DT_RULES = _enum_names(lib.sph_dt_rule_name)
+KERNELS = _enum_names(lib.sph_kernel_name)
 
 # Martin & Moyce (1952) column width a = 2.25 in, and the paper's 50 particles across it.
 MM_WIDTH = 0.05715
@@ -293,6 +294,8 @@ class Solver:
     loss: str | None = _param(lambda n, v: _choice(n, v, LOSS_RULES),
                               "a particle is lost through a wall once behind its wall-particles' first row "
                               "(default) or its wall-line", _enum(LOSS_RULES))
+    kernel: str | None = _param(lambda n, v: _choice(n, v, KERNELS), "smoothing kernel: cubic (the paper's) or wendland",
+                                _enum(KERNELS))
     integrator: str | None = _param(lambda n, v: _choice(n, v, INTEGRATORS), "time integrator", _enum(INTEGRATORS))
     verlet_euler_every: int | None = _param(lambda n, v: _integer(n, v, 1), "Verlet: an Euler step every N")
     verlet_dufort_frankel: bool | None = _param(_flag_check, "Verlet: density flux DuFort-Frankel style", _FLAG)

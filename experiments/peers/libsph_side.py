@@ -115,6 +115,8 @@ def build(case: PeerCase, wall: str, variant: Variant = VARIANTS["defaults"]):
           "shepard_every": case.shepard_every, "diffusion": 0.0, "integrator": "verlet", **visc, **variant.solver}
     if variant.wall_params.get(wall):
         kw[wall] = dict(variant.wall_params[wall])
+    # the kernel as the case names it: SPHysics' i_kernel (sphysics2d.py), libsph's solver.kernel
+    kw.setdefault("kernel", case.kernel)
     if variant.dt_h_c0 > 0:
         kw["dt_fixed"] = variant.dt_h_c0 * case.h_over_d0 * case.d0 / case.sound_speed
     return sphwall.martin_moyce(n2=case.n2, np=case.particles, wall=wall, until=case.until,
@@ -170,7 +172,7 @@ def run(case: PeerCase, wall: str, n_threads: int = 1, variant: Variant = VARIAN
             "n_threads": sim.thread_count, "fluid": nf, "wall_particles": sim.particle_count - nf, "h": sim.h,
             "c0": c0, "wall_params": {k: v for k, v in sim.wall_params.items()}, "box": box.__dict__,
             "version": getattr(sphwall, "__version__", "unknown"), "variant": variant.key(wall),
-            "eos": sim.case.solver.eos or "linear", "rho0": rho0}
+            "eos": sim.case.solver.eos or "linear", "kernel": sim.case.solver.kernel or "cubic", "rho0": rho0}
     if stopped is not None:
         info["stopped"] = stopped
     if not math.isfinite(rows[-1]["Z"]):

@@ -192,7 +192,10 @@ static double sphysics_dt(const sph_world *w)
 
 /* The variable step: SPHysics' (above) or, by default, after Monaghan & Kos
  * (1999) with the viscous bound of Morris et al. (1997):
- * dt = min(cfl h / (c + |v|max), force_cfl sqrt(h / |a|max), visc_cfl h^2 / nu_max). */
+ * dt = min(cfl h / (c + |v|max), force_cfl sqrt(h / |a|max), visc_cfl h^2 / nu_max).
+ * Either rule is the same for either kernel (sph_kernel): both have support 2h,
+ * and DualSPHysics bounds its step by these h-based forms whatever its kernel
+ * (JSphCpu.cpp, JSphCpu::DtVariable). */
 static sph_status choose_dt(sph_world *w, double *dt_out)
 {
     if (w->dt_fixed > 0.0) {

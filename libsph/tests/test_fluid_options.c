@@ -51,8 +51,8 @@ void test_eos_tait(void)
 
 /* XSPH: one Euler step with eps moves each particle by dt eps sum_j
  * m_j / rho_ij (v_j - v_i) W_ij more than without; every other rate is the
- * same, since XSPH acts on the positions only. */
-void test_xsph_displacement(void)
+ * same, since XSPH acts on the positions only. With either kernel. */
+static void xsph_displacement(sph_kernel kernel)
 {
     const double eps = 0.5;
     test_tank t;
@@ -67,6 +67,7 @@ void test_xsph_displacement(void)
     }
     t.def.vel = vel;
     t.def.dt_fixed = 1e-4;
+    t.def.kernel = kernel;
     sph_world *plain = test_create(&t.def);
     t.def.xsph = eps;
     sph_world *smooth = test_create(&t.def);
@@ -83,7 +84,7 @@ void test_xsph_displacement(void)
         double cx = 0.0, cy = 0.0;
         for (int j = 0; j < n; j++) {
             const double r = hypot(t.pos[2 * i] - t.pos[2 * j], t.pos[2 * i + 1] - t.pos[2 * j + 1]);
-            const double f = m / (0.5 * (t.rho[i] + t.rho[j])) * sph_kernel_w(2, r, h);
+            const double f = m / (0.5 * (t.rho[i] + t.rho[j])) * sph_kernel_w_of(kernel, 2, r, h);
             cx += f * (vel[2 * j] - vel[2 * i]);
             cy += f * (vel[2 * j + 1] - vel[2 * i + 1]);
         }
@@ -91,7 +92,8 @@ void test_xsph_displacement(void)
         worst = fmax(worst, hypot(dx, dy));
         largest = fmax(largest, 1e-4 * eps * hypot(cx, cy));
     }
-    MEASURED("largest XSPH displacement %.3g m, largest disagreement %.3g m", largest, worst);
+    MEASURED("kernel %s: largest XSPH displacement %.3g m, largest disagreement %.3g m", sph_kernel_name(kernel),
+             largest, worst);
     CHECK(largest > 1e-7, "the test needs XSPH to move the particles, largest %.3g m", largest);
     CHECK(worst < 1e-9 * largest + 1e-15, "XSPH displacement off by %.3g m (of %.3g)", worst, largest);
     sph_world_destroy(plain);
@@ -176,4 +178,214 @@ void test_dt_rule_sphysics(void)
     CHECK(fabs(dts[0] - dts[1]) > 1e-3 * dts[0], "the two rules should differ here: %g and %g", dts[0], dts[1]);
     free(vel);
     test_tank_free(&t);
+}
+
+void test_xsph_displacement(void)
+{
+    xsph_displacement(SPH_KERNEL_CUBIC);
+    xsph_displacement(SPH_KERNEL_WENDLAND);
+}
+
+/* The kernel option reaches the pair terms: with kernel = wendland the
+ * continuity rate (Eq. 9), the pressure gradient of a fluid at rest, the
+ * Shepard filter and the non-discrete wall's initial gamma are those summed
+ * here by brute force with sph_kernel_w_of / sph_kernel_dwdr_of; the cubic's
+ * sums would differ by far more than the bounds. A cubic world refuses a
+ * Wendland world's checkpoint. */
+void test_kernel_wendland_in_solver(void)
+{
+    for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++) {
+        test_tank t;
+        const double d0 = 0.01;
+        test_tank_init(&t, 16, 12, d0);
+        t.def.kernel = (sph_kernel)kern;
+        t.def.diffusion = 0.0; /* Eq. 9 alone in drho */
+        const int n = t.def.n_particles;
+        double *vel = malloc(2 * (size_t)n * sizeof *vel);
+        for (int i = 0; i < n; i++) {
+            vel[2 * i] = 0.3 * sin(1.3 * i);
+            vel[2 * i + 1] = 0.2 * cos(0.7 * i);
+        }
+        t.def.vel = vel;
+        sph_world *w = test_create(&t.def);
+        if (!w) {
+            free(vel);
+            test_tank_free(&t);
+            return;
+        }
+        REQUIRE(sph_compute_rates(w) == SPH_OK, "rates");
+        const double h = w->h, *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1], *m = w->mass;
+        double worst = 0.0, scale = 0.0, worst_sh = 0.0, worst_other = 0.0;
+        for (int i = 0; i < n; i++) {
+            /* interior particles only: no wall term, gamma = 1 */
+            if (x[i] < 2.0 * h || x[i] > t.width - 2.0 * h || y[i] < 2.0 * h) continue;
+            double dr = 0.0, drc = 0.0, num = 0.0, den = 0.0;
+            for (int j = 0; j < n; j++) {
+                const double dx = x[i] - x[j], dy = y[i] - y[j], r = sqrt(dx * dx + dy * dy);
+                if (j == i || r >= 2.0 * h) continue;
+                const double vr = (vx[i] - vx[j]) * dx + (vy[i] - vy[j]) * dy;
+                dr += m[j] * sph_kernel_dwdr_of((sph_kernel)kern, 2, r, h) / r * vr;
+                drc += m[j] * sph_kernel_dwdr_of((sph_kernel)(1 - kern), 2, r, h) / r * vr;
+            }
+            for (int j = 0; j < n; j++) {
+                const double dx = x[i] - x[j], dy = y[i] - y[j], r = sqrt(dx * dx + dy * dy);
+                const double wij = sph_kernel_w_of((sph_kernel)kern, 2, r, h);
+                num += m[j] * wij;
+                den += m[j] / w->rho[j] * wij;
+            }
+            scale = fmax(scale, fabs(dr));
+            worst = fmax(worst, fabs(w->rates.drho[i] - dr));
+            worst_other = fmax(worst_other, fabs(w->rates.drho[i] - drc));
+            w->scratch[i] = num / den; /* kept for the filter's check */
+        }
+        /* the filter writes its own scratch: keep the brute-force values apart */
+        double *want = malloc((size_t)n * sizeof *want);
+        memcpy(want, w->scratch, (size_t)n * sizeof *want);
+        sph_shepard_filter(w);
+        for (int i = 0; i < n; i++) {
+            if (x[i] < 2.0 * h || x[i] > t.width - 2.0 * h || y[i] < 2.0 * h) continue;
+            worst_sh = fmax(worst_sh, fabs(w->rho[i] - want[i]) / want[i]);
+        }
+        MEASURED("kernel %s: drho vs brute force %.2g (the other kernel's %.2g) of the largest; Shepard %.2g",
+                 sph_kernel_name(kern), worst / scale, worst_other / scale, worst_sh);
+        /* measured: 5.6e-16 (cubic), 5.3e-16 (wendland), Shepard 3.4e-16; the other kernel's sums differ by 0.056 */
+        CHECK(worst < 1e-12 * scale, "kernel %d: continuity off by %.3g of the largest", kern, worst / scale);
+        CHECK(worst_other > 1e-2 * scale, "kernel %d: the rates do not depend on the kernel", kern);
+        CHECK(worst_sh < 1e-13, "kernel %d: Shepard filter off by %.3g", kern, worst_sh);
+
+        /* gamma at the corner particle: 1 - kernel mass behind the floor and the
+         * left wall, by brute force on a fine lattice (its error ~ (d/h)^2) */
+        {
+            const double *g;
+            sph_world_field(w, SPH_FIELD_GAMMA, &g);
+            const double xi = x[0], yi = y[0], dd = h / 400.0;
+            double inside = 0.0;
+            /* cells aligned with the walls x = 0 and y = 0 (the midpoint rule is then second order) */
+            for (int a = 0; (a + 0.5) * dd < xi + 2.0 * h; a++)
+                for (int b = 0; (b + 0.5) * dd < yi + 2.0 * h; b++)
+                    inside += sph_kernel_w_of((sph_kernel)kern, 2, hypot((a + 0.5) * dd - xi, (b + 0.5) * dd - yi), h) *
+                              dd * dd;
+            MEASURED("kernel %s: corner gamma %.6f, brute force %.6f, difference %.2g", sph_kernel_name(kern), g[0],
+                     inside, g[0] - inside);
+            /* measured: -3.2e-7 (cubic), -3.9e-7 (wendland): the lattice's error (d/h)^2 */
+            CHECK(fabs(g[0] - inside) < 1e-4, "kernel %d: corner gamma %.6f vs %.6f", kern, g[0], inside);
+        }
+
+        /* checkpoints carry the kernel */
+        const size_t size = sph_world_state_size(w);
+        void *buf = malloc(size);
+        REQUIRE(sph_world_save_state(w, buf, size) == SPH_OK, "save");
+        test_tank_free(&t);
+        test_tank_init(&t, 16, 12, d0);
+        t.def.kernel = (sph_kernel)(1 - kern);
+        t.def.diffusion = 0.0;
+        t.def.vel = vel;
+        sph_world *other = test_create(&t.def);
+        if (other) CHECK(sph_world_load_state(other, buf, size) != SPH_OK, "kernel %d: state of the other kernel loaded", kern);
+        sph_world_destroy(other);
+        free(buf);
+        free(want);
+        sph_world_destroy(w);
+        free(vel);
+        test_tank_free(&t);
+    }
+}
+
+/* The non-discrete wall takes the kernel's own WI: water at rest at a uniform
+ * pressure P, no gravity, renormalise off, so that next to the floor (and
+ * away from the side walls) the wall term of Eq. 14 is 2 P / rho WI e_n, WI
+ * the segment integral of the chosen kernel; the rest of the acceleration is
+ * the fluid's pressure sum, done here by brute force. */
+void test_kernel_wendland_wall_term(void)
+{
+    for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++) {
+        test_tank t;
+        test_tank_init(&t, 16, 8, 0.01);
+        t.def.kernel = (sph_kernel)kern;
+        t.def.gravity[1] = 0.0;
+        t.def.sound_speed = 10.0;
+        const sph_param_value off = {"renormalise", 0.0};
+        t.def.wall_params = &off;
+        t.def.n_wall_params = 1;
+        const int n = t.def.n_particles;
+        for (int i = 0; i < n; i++) t.rho[i] = 1001.0;
+        sph_world *w = test_create(&t.def);
+        if (!w) {
+            test_tank_free(&t);
+            return;
+        }
+        REQUIRE(sph_compute_rates(w) == SPH_OK, "rates");
+        const double h = w->h, *x = w->pos[0], *y = w->pos[1], *m = w->mass, P = w->p[0], rho = w->rho[0];
+        double worst = 0.0, worst_other = 0.0, scale = 0.0;
+        int near = 0;
+        for (int i = 0; i < n; i++) {
+            if (x[i] < 2.0 * h || x[i] > t.width - 2.0 * h || y[i] > 2.0 * h) continue;
+            double fy = 0.0; /* -sum m (2 P / rho^2) W'/r (y_i - y_j) */
+            for (int j = 0; j < n; j++) {
+                const double dx = x[i] - x[j], dy = y[i] - y[j], r = sqrt(dx * dx + dy * dy);
+                if (j == i || r >= 2.0 * h) continue;
+                fy -= m[j] * 2.0 * P / (rho * rho) * sph_kernel_dwdr_of((sph_kernel)kern, 2, r, h) / r * dy;
+            }
+            const double l = y[i] / h, a = -x[i] / h, b = (t.width - x[i]) / h;
+            const double want = 2.0 * P / rho * sph_wall_integral_segment_of((sph_kernel)kern, l, a, b) / h;
+            const double other = 2.0 * P / rho * sph_wall_integral_segment_of((sph_kernel)(1 - kern), l, a, b) / h;
+            const double got = w->rates.acc[1][i] - fy;
+            scale = fmax(scale, fabs(want));
+            worst = fmax(worst, fabs(got - want));
+            worst_other = fmax(worst_other, fabs(got - other));
+            near++;
+        }
+        MEASURED("kernel %s: wall term vs 2 P/rho WI over %d particles: %.2g of the largest (other kernel's WI %.2g)",
+                 sph_kernel_name(kern), near, worst / scale, worst_other / scale);
+        /* measured: 6e-16 (cubic), 3.9e-16 (wendland); the other kernel's WI is 3 % off */
+        CHECK(near > 0 && worst < 1e-12 * scale, "kernel %d: wall term off by %.3g of the largest", kern, worst / scale);
+        CHECK(worst_other > 1e-3 * scale, "kernel %d: the wall term does not depend on the kernel", kern);
+        sph_world_destroy(w);
+        test_tank_free(&t);
+    }
+}
+
+/* The adami wall's pressure (Eq. 27 of Adami et al. 2012) is a kernel-weighted
+ * mean over the fluid: with kernel = wendland each wall particle's pressure
+ * is the brute-force sum of this test with sph_kernel_w_of's weights. */
+void test_kernel_wendland_adami_sums(void)
+{
+    for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++) {
+        test_tank t;
+        test_tank_init(&t, 12, 8, 0.01);
+        t.def.kernel = (sph_kernel)kern;
+        t.def.wall_method = "adami";
+        const int n = t.def.n_particles;
+        for (int i = 0; i < n; i++) t.rho[i] *= 1.0 + 2e-4 * sin(0.9 * i); /* pressures that vary */
+        sph_world *w = test_create(&t.def);
+        if (!w) {
+            test_tank_free(&t);
+            return;
+        }
+        REQUIRE(sph_compute_rates(w) == SPH_OK, "rates");
+        const double h = w->h, *x = w->pos[0], *y = w->pos[1], g = w->gravity[1];
+        double worst = 0.0, worst_other = 0.0, scale = 0.0;
+        for (int i = w->n_fluid; i < w->n; i++) {
+            double sw[2] = {0, 0}, sp[2] = {0, 0};
+            for (int j = 0; j < w->n_fluid; j++) {
+                const double dx = x[i] - x[j], dy = y[i] - y[j], r = sqrt(dx * dx + dy * dy);
+                for (int k = 0; k < 2; k++) {
+                    const double wij = sph_kernel_w_of((sph_kernel)(k ? 1 - kern : kern), 2, r, h);
+                    sw[k] += wij;
+                    sp[k] += (w->p[j] + g * w->rho[j] * dy) * wij;
+                }
+            }
+            if (!(sw[0] > 0.0)) continue;
+            scale = fmax(scale, fabs(sp[0] / sw[0]));
+            worst = fmax(worst, fabs(w->p[i] - sp[0] / sw[0]));
+            worst_other = fmax(worst_other, fabs(w->p[i] - sp[1] / sw[1]));
+        }
+        MEASURED("kernel %s: adami wall pressures vs brute force %.2g of the largest (other kernel's weights %.2g)",
+                 sph_kernel_name(kern), worst / scale, worst_other / scale);
+        /* measured: 2.4e-16 (cubic), 4.7e-16 (wendland); the other kernel's weights 2.4e-3 */
+        CHECK(worst < 1e-12 * scale, "kernel %d: adami wall pressure off by %.3g", kern, worst / scale);
+        CHECK(worst_other > 1e-4 * scale, "kernel %d: the wall pressure does not depend on the kernel", kern);
+        sph_world_destroy(w);
+        test_tank_free(&t);
+    }
 }

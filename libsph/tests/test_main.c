@@ -21,6 +21,8 @@ const char *test_current = "";
     X(wall_integral_infinite_3d, 0)     \
     X(wall_integral_segment_2d, 0)      \
     X(wall_integral_rect_3d, 0)         \
+    X(wendland_kernel, 0)               \
+    X(wendland_wall_integrals, 0)       \
     X(neighbours_brute_force, 0)        \
     X(threads_bitwise, 1)               \
     X(checkpoint_bitwise, 1)            \
@@ -44,6 +46,9 @@ const char *test_current = "";
     X(eos_tait, 0)                      \
     X(xsph_displacement, 0)             \
     X(dt_rule_sphysics, 0)              \
+    X(kernel_wendland_in_solver, 0)     \
+    X(kernel_wendland_wall_term, 0)     \
+    X(kernel_wendland_adami_sums, 0)    \
     X(repulsive_potential_gives_force, 0) \
     X(repulsive_eps_z_sphysics, 0)      \
     X(still_tank_every_method, 1)      \

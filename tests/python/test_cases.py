@@ -340,3 +340,21 @@ def test_loss_rule_reaches_the_library():
         small_column(loss="anywhere").validate()
     with pytest.raises(ValueError, match="solver.dt_rule"):
         small_column(dt_rule="courant").validate()
+def test_kernel_option_reaches_the_library():
+    from sphwall.cases import KERNELS
+
+    lib = sphwall.lib
+    assert KERNELS == ("cubic", "wendland") and KERNELS.index("wendland") == lib.SPH_KERNEL_WENDLAND
+    assert lib.sph_kernel_name(len(KERNELS)) == sphwall.ffi.NULL
+    with pytest.raises(ValueError, match="solver.kernel"):
+        small_column(kernel="gaussian").validate()
+    # the cubic written out is the default, bitwise; wendland differs from the first rate evaluation on
+    base, cubic, wend = Simulation(small_column()), Simulation(small_column(kernel="cubic")), \
+        Simulation(small_column(kernel="wendland"))
+    for s in (base, cubic, wend):
+        s.step(3)
+    assert np.array_equal(base.field("ay"), cubic.field("ay"))
+    assert not np.allclose(base.field("ay"), wend.field("ay"), rtol=1e-3)
+    # a case file round trip keeps it
+    again = Case.from_dict(small_column(kernel="wendland").to_dict())
+    assert again.solver.kernel == "wendland"
