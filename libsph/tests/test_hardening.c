@@ -236,7 +236,8 @@ void test_loss_rule(void)
             const int kept = rule == 0 && lost > 0.0; /* the particle walls under wall-particles */
             if (rule == 0) MEASURED("%s: first row %.3g d0 behind the line; one step: %s", name, lost / 0.01,
                                     st == SPH_OK ? "in play" : msg);
-            CHECK(rule == 1 ? lost == 0.0 : (strcmp(name, "nondiscrete") == 0 ? lost == 0.0 : lost > 0.0),
+            /* a row to go through only where the method placed wall particles */
+            CHECK(rule == 1 ? lost == 0.0 : (sph_world_particle_count(w) > nf) == (lost > 0.0),
                   "%s: loss depth %g under rule %d", name, lost, rule);
             if (kept)
                 CHECK(st == SPH_OK, "%s: a particle in front of the wall particles was lost: %s", name, msg);
