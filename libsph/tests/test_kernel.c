@@ -7,6 +7,7 @@
  * distance to the particle is h or 2h (the kernel's kinks) and graded toward
  * the foot of the perpendicular. Nothing of kernel.c's closed forms is used.
  * Positions are in units of h as in sph.h: q = l/h, u, v along the wall. */
+#include <float.h>
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -746,13 +747,23 @@ void test_wendland_kernel(void)
           "names");
 }
 
+/* The bound against the long-double reference: 1e-12 where long double
+ * carries its extra digits at run time; valgrind computes long double in
+ * double, and the reference itself is then good to about 1e-10 near q = 2
+ * (measured: 1.3e-10 at q = 1.9999, segments), so the bound there is 1e-9. */
+static double reference_bound(void)
+{
+    volatile long double one = 1.0L, tiny = LDBL_EPSILON;
+    return one + tiny != one && LDBL_MANT_DIG > DBL_MANT_DIG ? 1e-12 : 1e-9;
+}
+
 /* one Wendland segment against the reference; returns the relative error */
 static double check_wendland_segment(double q, double u0, double u1, int mode)
 {
     const ref_ctx c = {2, mode, 1.0, SPH_KERNEL_WENDLAND};
     long double ref = ref_line_q(&c, q, u0, u1);
     double got = sph_wall_integral_segment_of(SPH_KERNEL_WENDLAND, q, u0, u1), e = rel_err(got, ref);
-    CHECK(e < 1e-12, "q %.17g [%.17g, %.17g]: %.17g, reference %.17Lg, rel %.3g", q, u0, u1, got, ref, e);
+    CHECK(e < reference_bound(), "q %.17g [%.17g, %.17g]: %.17g, reference %.17Lg, rel %.3g", q, u0, u1, got, ref, e);
     return e;
 }
 
@@ -771,7 +782,7 @@ void test_wendland_wall_integrals(void)
         long double ref = ref_line_q(&kern, q, -INFINITY, INFINITY);
         double got = sph_wall_integral_of(wk, 2, q), e = rel_err(got, ref);
         if (e > worst) { worst = e; worst_q = q; }
-        CHECK(e < 1e-12, "q %.17g: %.17g, reference %.17Lg, rel %.3g", q, got, ref, e);
+        CHECK(e < reference_bound(), "q %.17g: %.17g, reference %.17Lg, rel %.3g", q, got, ref, e);
     }
     MEASURED("Wendland 2D infinite wall vs quadrature of sph_kernel_w_of: worst rel %.2g (q = %.9g, %d q)", worst,
              worst_q, nq);
@@ -787,7 +798,7 @@ void test_wendland_wall_integrals(void)
         long double ref = ref_line_q(&careful, q, -INFINITY, INFINITY);
         const double got = sph_wall_integral_of(wk, 2, q), e = rel_err(got, ref);
         worst2 = fmax(worst2, e);
-        CHECK(e < 1e-12, "q = 2 - 1e-%d: %.17g vs %.17Lg", k, got, ref);
+        CHECK(e < reference_bound(), "q = 2 - 1e-%d: %.17g vs %.17Lg", k, got, ref);
         const double lead = 7.0 / (4.0 * PI_D) * 32.0 / 63.0 * pow(d, 4.5);
         MEASURED("WI(2 - %g) / leading term - 1 = %.3g", d, got / lead - 1.0);
         /* measured: -0.58 d, the next order */
