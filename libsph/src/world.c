@@ -303,7 +303,7 @@ static void wall_coords(const sph_wall_segment *s, double x, double y, double *l
  * particle is outside when it lies behind (l <= 0) every segment at the
  * smallest distance. This is exact for closed tanks and for obstacles, and
  * at corners, where the nearest point is a shared end point. *dist is then
- * minus that distance: how deep the point is inside the solid. */
+ * the signed distance from the nearest segment's line (<= 0). */
 int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, double *dist)
 {
     /* in front of every wall's line: in front of the nearest one too */
@@ -333,7 +333,7 @@ int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, do
     }
     if (k_best >= 0 && behind_all) {
         *wall = k_best;
-        *dist = l_best < 0.0 ? -best : l_best; /* l = 0: on the line */
+        *dist = l_best; /* the nearest segment's line: step.c's quick test is then conservative */
         return 1;
     }
     return 0;
