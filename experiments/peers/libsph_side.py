@@ -53,6 +53,10 @@ class Variant:
 # (monaghanBC_2D.f), and for the dynamic wall no density floor (step_verlet_2D.f has none).
 _AS_SPHYSICS = {"eos": "tait", "tait_gamma": 7.0, "xsph": 0.5}
 _REPULSIVE_AS_SPHYSICS = {"receding": True, "eps_z": "wall", "scale": "swl", "drag": "implicit"}
+# DualSPHysics' settings but its pair forms and step (the as-dualsphysics variants' comment below)
+_AS_DSPH_LIBSPH_FORMS = {"eos": "tait", "tait_gamma": 7.0, "integrator": "symplectic", "shepard_every": 0}
+# PySPH's (pysph_side.py; the as-pysph variants' comment below)
+_AS_PYSPH = {"eos": "tait", "tait_gamma": 7.0, "xsph": 0.5, "integrator": "predictor-corrector", "shepard_every": 0}
 VARIANTS = {v.name: v for v in (
     Variant("defaults", "libsph's defaults", walls=WALLS),
     Variant("tait-xsph", "eos = tait, xsph = 0.5", solver=_AS_SPHYSICS, walls=("repulsive",),
@@ -72,12 +76,6 @@ VARIANTS = {v.name: v for v in (
             wall_params={"repulsive": dict(_REPULSIVE_AS_SPHYSICS)}, walls=("repulsive", "dynamic"),
             removes=("equation of state", "XSPH", "initial density", "repulsive receding", "time step",
                      "repulsive eps(z)", "repulsive A's scale")),
-    # not a setting SPHysics has: its own dt rule (variable_time_step_2D.f) gives 2.28e-5 s at t = 0.0075 s in
-    # case sphysics (its DT file), where libsph's cfl 0.2 gives 2.7e-5 s and the receding form's drag, under the
-    # 2 dt leapfrog, pulls the corner particle through the floor at 0.0098 s; cfl 0.17 gives about SPHysics' dt
-    Variant("as-sphysics-cfl0.17", "as SPHysics, with libsph's cfl = 0.17 (about SPHysics' dt where the corner "
-            "fails)", solver={**_AS_SPHYSICS, "cfl": 0.17}, wall_params={"repulsive": {"receding": True}},
-            walls=("repulsive",), removes=("equation of state", "XSPH", "initial density", "repulsive receding")),
     Variant("as-sphysics-nofloor", "as SPHysics and dynamic rho_min = none", solver=_AS_SPHYSICS,
             wall_params={"dynamic": {"rho_min": "none"}}, walls=("dynamic",),
             removes=("equation of state", "XSPH", "initial density", "dynamic wall density floor")),
@@ -86,18 +84,24 @@ VARIANTS = {v.name: v for v in (
     # libsph's predictor-corrector), its fixed dt = 0.125 h / c0, no Shepard filter (neither scheme has one);
     # the adami wall's signed pressure and ghost-velocity continuity are PySPH's already (wall_adami.c)
     Variant("as-pysph", "as PySPH: eos = tait, xsph = 0.5, predictor-corrector, dt = 0.125 h/c0, no Shepard",
-            solver={"eos": "tait", "tait_gamma": 7.0, "xsph": 0.5, "integrator": "predictor-corrector",
-                    "shepard_every": 0}, dt_h_c0=0.125, walls=("adami", "dynamic"), viscosities=("artificial",)),
+            solver=_AS_PYSPH, dt_h_c0=0.125, walls=("adami", "dynamic"), viscosities=("artificial",)),
     # not PySPH's: the wall pressure floored at 0, to see whether the signed pressure is what pulls the film
     # draining down the upstream wall through its line (as-pysph stops there at 0.28 s, PySPH lets it through)
     Variant("as-pysph-nonnegative", "as PySPH, with the adami wall's pressure floored at 0",
-            solver={"eos": "tait", "tait_gamma": 7.0, "xsph": 0.5, "integrator": "predictor-corrector",
-                    "shepard_every": 0}, wall_params={"adami": {"wall_pressure": "nonnegative"}}, dt_h_c0=0.125,
+            solver=_AS_PYSPH, wall_params={"adami": {"wall_pressure": "nonnegative"}}, dt_h_c0=0.125,
             walls=("adami",), viscosities=("artificial",)),
     # libsph's defaults with the adami wall's pressure floored at 0 (not PySPH's): the signed one pulls a particle of
     # the film left on the upstream wall through its line in table2 at 0.134 s, as PySPH's does in case sphysics
     Variant("nonnegative", "libsph's defaults, with the adami wall's pressure floored at 0",
             wall_params={"adami": {"wall_pressure": "nonnegative"}}, walls=("adami",)),
+    # the crossing remedies (off by default): the adami wall's safety push from the wall line (wall_particles.c
+    # sph_wall_safety_force; 0.01 stops the creep into the upstream wall in the Martin & Moyce runs), libsph's
+    # defaults otherwise, and with PySPH's settings
+    Variant("safety", "libsph's defaults, with the adami wall's safety push (safety = 0.01)",
+            wall_params={"adami": {"safety": 0.01}}, walls=("adami",)),
+    Variant("as-pysph-safety", "as PySPH, with the adami wall's safety push (safety = 0.01; not PySPH's)",
+            solver=_AS_PYSPH, wall_params={"adami": {"safety": 0.01}}, dt_h_c0=0.125, walls=("adami",),
+            viscosities=("artificial",)),
     # DualSPHysics' settings (dualsphysics.py): Tait gamma 7 (JSph: CteB, Gamma), symplectic (StepAlgorithm 2),
     # no Shepard filter (5.4 has none), no XSPH, no density diffusion (DensityDT 0), and its code's pair forms
     # and step (JSphCpu::InteractionForcesFluid: (P_i + P_j)/(rho_i rho_j), rho_i/rho_j in the continuity, the
@@ -112,8 +116,15 @@ VARIANTS = {v.name: v for v in (
             removes=("equation of state", "initial density")),
     # the same with libsph's own pair forms and step: what those two change
     Variant("as-dualsphysics-libsph-forms", "as DualSPHysics but libsph's pair forms (Eqs. 8-9) and dt rule",
-            solver={"eos": "tait", "tait_gamma": 7.0, "integrator": "symplectic", "shepard_every": 0},
+            solver=_AS_DSPH_LIBSPH_FORMS,
             walls=("dynamic", "mdbc"), viscosities=("artificial",), removes=("equation of state", "initial density")),
+    # the same with mDBC's density floor (not DualSPHysics': wall_mdbc.c rho_min = rho0), the remedy for the one
+    # particle `as-dualsphysics-libsph-forms` lets behind the floor line in case sphysics
+    Variant("as-dualsphysics-libsph-forms-rho0", "as DualSPHysics but libsph's pair forms and dt rule, with mDBC's "
+            "rho_min = rho0 (not DualSPHysics')",
+            solver=_AS_DSPH_LIBSPH_FORMS,
+            wall_params={"mdbc": {"rho_min": "rho0"}}, walls=("mdbc",), viscosities=("artificial",),
+            removes=("equation of state", "initial density")),
 )}
 
 

@@ -30,9 +30,11 @@ OUT = folder_runs.ROOT / "reports" / "fidelity"
 LABELS = {"sphysics2d": "SPHysics 2D", "libsph": "libsph", "dualsphysics": "DualSPHysics", "pysph": "PySPH"}
 COLOURS = {"sphysics2d": "black", "pysph": "tab:brown", "dualsphysics": "tab:gray", "libsph": "tab:red"}
 VARIANT_COLOURS = {"defaults": "tab:red", "tait-xsph": "tab:orange", "as-sphysics": "tab:green",
-                   "as-sphysics-nofloor": "tab:purple", "as-sphysics-cfl0.17": "tab:cyan", "as-pysph": "tab:olive",
+                   "as-sphysics-nofloor": "tab:purple", "as-pysph": "tab:olive",
                    "as-pysph-nonnegative": "tab:pink", "as-dualsphysics": "gold",
-                   "as-dualsphysics-libsph-forms": "goldenrod", "as-sphysics-dt": "darkgreen"}
+                   "as-dualsphysics-libsph-forms": "goldenrod", "as-sphysics-dt": "darkgreen",
+                   "nonnegative": "tab:cyan", "safety": "tab:blue", "as-pysph-safety": "darkolivegreen",
+                   "as-dualsphysics-libsph-forms-rho0": "darkgoldenrod"}
 ALL_SIDES = ("sphysics2d", "pysph", "dualsphysics", "libsph")
 MAIN_SIDES = ("sphysics2d", "pysph", "libsph")  # the main tables; DualSPHysics has its own (dsph_section)
 

@@ -359,8 +359,7 @@ def test_variant_key_names_the_run_and_a_run_with_other_settings_is_not_taken_fo
         Spec("sphysics2d", "dynamic", "defaults")
     names = [s.name for s in specs(("sphysics2d", "libsph"), ("repulsive",))]
     assert names == ["sphysics2d-repulsive", "libsph-repulsive-defaults", "libsph-repulsive-tait-xsph",
-                     "libsph-repulsive-as-sphysics", "libsph-repulsive-as-sphysics-dt",
-                     "libsph-repulsive-as-sphysics-cfl0.17"]
+                     "libsph-repulsive-as-sphysics", "libsph-repulsive-as-sphysics-dt"]
     assert "libsph-dynamic-as-sphysics-nofloor" in [s.name for s in specs(("libsph",), ("dynamic",))]
     # the settings reach the case the library runs
     rep = build(CASE, "repulsive", VARIANTS["as-sphysics"])
@@ -372,6 +371,12 @@ def test_variant_key_names_the_run_and_a_run_with_other_settings_is_not_taken_fo
     dyn = sphwall.Simulation(build(CASE, "dynamic", VARIANTS["as-sphysics-nofloor"]), n_threads=1)
     assert dyn.wall_params["rho_min"] == "none"
     assert VARIANTS["as-sphysics"].key("dynamic")["wall_params"] == {}  # receding is the repulsive wall's only
+    # the crossing remedies reach the wall methods
+    assert sphwall.Simulation(build(CASE, "adami", VARIANTS["safety"]), n_threads=1).wall_params["safety"] == 0.01
+    ada = sphwall.Simulation(build(CASE, "adami", VARIANTS["as-pysph-safety"]), n_threads=1)
+    assert ada.wall_params["safety"] == 0.01 and ada.case.solver.integrator == "predictor-corrector"
+    mdbc = sphwall.Simulation(build(CASE, "mdbc", VARIANTS["as-dualsphysics-libsph-forms-rho0"]), n_threads=1)
+    assert mdbc.wall_params["rho_min"] == "rho0" and mdbc.case.solver.integrator == "symplectic"
     # a finished run is found again under its own variant only
     case = PeerCase(until=0.0005, out_every=0.00025)
     spec = Spec("libsph", "dynamic", "as-sphysics")
