@@ -436,7 +436,8 @@ def test_pysph_specs_follow_the_walls_and_cases_each_side_has():
 
     names = [s.name for s in specs(walls=("adami",), case=CASE)]
     assert names == ["pysph-adami", "libsph-adami-defaults", "libsph-adami-as-pysph",
-                     "libsph-adami-as-pysph-nonnegative", "libsph-adami-nonnegative"]  # SPHysics has no adami
+                     "libsph-adami-as-pysph-nonnegative", "libsph-adami-nonnegative", "libsph-adami-safety",
+                     "libsph-adami-as-pysph-safety"]  # SPHysics has no adami
     assert "pysph-dynamic" in [s.name for s in specs(walls=("dynamic",), case=CASE)]
     t2 = [s.name for s in specs(walls=("dynamic", "adami"), case=CASES["table2"])]
     assert not any("pysph" in n for n in t2)  # PySPH has no SPS: not run on table2, nor libsph's as-pysph
