@@ -118,8 +118,9 @@ VARIANTS = {v.name: v for v in (
     Variant("as-dualsphysics-libsph-forms", "as DualSPHysics but libsph's pair forms (Eqs. 8-9) and dt rule",
             solver=_AS_DSPH_LIBSPH_FORMS,
             walls=("dynamic", "mdbc"), viscosities=("artificial",), removes=("equation of state", "initial density")),
-    # the same with mDBC's density floor (not DualSPHysics': wall_mdbc.c rho_min = rho0), the remedy for the one
-    # particle `as-dualsphysics-libsph-forms` lets behind the floor line in case sphysics
+    # the same with mDBC's density floor (not DualSPHysics': wall_mdbc.c rho_min = rho0), as the remedy for the one
+    # particle `as-dualsphysics-libsph-forms` lets behind a wall line in case sphysics (it still lets one 0.014 d0
+    # behind the floor line, for one row: reports/fidelity/findings.md)
     Variant("as-dualsphysics-libsph-forms-rho0", "as DualSPHysics but libsph's pair forms and dt rule, with mDBC's "
             "rho_min = rho0 (not DualSPHysics')",
             solver=_AS_DSPH_LIBSPH_FORMS,
