@@ -170,7 +170,9 @@ def write_report(store, grid: str, out: Path = OUT, elapsed_s: float | None = No
     walls = list(dict.fromkeys(p["wall"] for p in points))
     cases = list(dict.fromkeys(p["case"] for p in points))
     lines = ["# Wall benchmark suite\n",
-             f"Every built-in case (`sphwall cases`) with every wall method on the `{grid}` grid, from the "
+             f"Every built-in case (`sphwall cases`) with every wall method, and the variants adami-safety "
+             "(`[solver.adami] safety = 0.01`) and mdbc-rho0 (`[solver.mdbc] rho_min = \"rho0\"`) in the cases where "
+             f"those methods' defaults let a particle through a wall, on the `{grid}` grid, from the "
              "store `experiments/runs/suite.sqlite`, written by `experiments/suite_report.py`:\n",
              "```", f"python -m experiments suite --grid {grid}    # `make report` runs --grid report",
              f"sphwall suite --grid {grid} --out runs/suite     # the same runs, scorecard.csv only", "```\n",
@@ -196,13 +198,17 @@ def write_report(store, grid: str, out: Path = OUT, elapsed_s: float | None = No
                 continue
             across, s, r = main[c, w]
             extra = f", lost {r['lost']}" if r["lost"] else ""
+            if r["status"] != "finished" and s["status"] != "failed":
+                extra += f", blew up at t = {r['t']:.3g} s"
             cells.append(f"{_fmt(s['value'])} ({s['status']}{extra})")
         lines.append(f"| {w} | " + " | ".join(cells) + " |")
     lines.append("\nReferences: hydrostatic and still-wedge p_rms against 0 (target 0.005 of rho g H); standing-wave "
                  "period_error against linear theory (target 1 %); lobovsky peak_S1 against the measured median "
                  "(pass: inside the measured band of the peak); martin-moyce front_rms against M&M's Table 2 "
                  "(no target); poiseuille and couette u_l2, the L2 of the velocity profile at steady state "
-                 "against Morris et al. (1997) Eqs. 21 and 22 (poiseuille's target 1 %). *failed*: the run blew up (a particle crossed a wall); its metrics are not results.\n")
+                 "against Morris et al. (1997) Eqs. 21 and 22 (poiseuille's target 1 %). *failed*: the run blew up (a particle crossed a wall) "
+                 "before the time the metric reads the series up to; a metric measured before the blow-up is "
+                 "kept, and its cell says when the run blew up.\n")
     for c in cases:
         mine = [(p, r) for p, r in results if p["case"] == c]
         lines.append(f"## {c}\n\n{builtin.CASES[c].doc}.\n")

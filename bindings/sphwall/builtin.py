@@ -495,7 +495,8 @@ def lobovsky_time_scale(case: Case) -> float:
 
 def score_lobovsky(case: Case, series: dict, sim) -> list[Score]:
     H, g, rho0 = float(case.info["H"]), case.gravity_magnitude(), _rho0(case)
-    T = numpy.asarray(series["t"], float) * lobovsky_time_scale(case)
+    scale = lobovsky_time_scale(case)  # T per second
+    T = numpy.asarray(series["t"], float) * scale
     T_end = float(T[-1])
     out = []
     for i, name in enumerate(LOB_SENSORS, start=1):
@@ -508,7 +509,7 @@ def score_lobovsky(case: Case, series: dict, sim) -> list[Score]:
         peak = float(p[w].max()) if w.any() and T_end >= T_hi else math.nan
         out.append(judged(f"peak_{name}", peak, median_peak, low <= peak <= high, "rho g H",
                           f"largest p at {name} for {T_lo} <= T <= {T_hi}; reference the median's peak "
-                          f"(T = {T_peak:.3f}), pass inside [{low:.3g}, {high:.3g}]"))
+                          f"(T = {T_peak:.3f}), pass inside [{low:.3g}, {high:.3g}]", until=T_hi / scale))
         frac = sc.band_fraction(T, p, band, LOB_WINDOW[0], min(LOB_WINDOW[1], T_end))
         out.append(judged(f"band_{name}", frac, 1.0, None, "",
                           f"fraction of the rows of {name} inside the 2.5-97.5 % band, {LOB_WINDOW[0]} <= T <= "
@@ -517,13 +518,16 @@ def score_lobovsky(case: Case, series: dict, sim) -> list[Score]:
             impact = sc.first_crossing(T, p, LOB_IMPACT_LEVEL)
             ref = sc.first_crossing(band.T, band.median, LOB_IMPACT_LEVEL)
             out.append(judged("impact_T", impact, ref, None, "T",
-                              f"first T with p >= {LOB_IMPACT_LEVEL} rho g H at S1; reference the median's"))
+                              f"first T with p >= {LOB_IMPACT_LEVEL} rho g H at S1; reference the median's",
+                              until=impact / scale if math.isfinite(impact) else math.inf))
     T_ref, X_ref = lobovsky_front()
     X = numpy.asarray(series["front"], float) / H
     wall_reach = (LOB_TANK - LOB_COLUMN) / LOB_H
     T_wall = float(T_ref[numpy.argmax(X_ref >= wall_reach - 1e-3)]) if (X_ref >= wall_reach - 1e-3).any() else T_ref[-1]
-    out.append(judged("front_rms", sc.front_rms(T, X, T_ref, X_ref, T_wall), 0.0, None, "H",
-                      f"RMS of the front travel x/H against the measured one for 0 < T <= {T_wall:.3g} (the wall)"))
+    rms = sc.front_rms(T, X, T_ref, X_ref, T_wall) if T_end >= T_wall else math.nan
+    out.append(judged("front_rms", rms, 0.0, None, "H",
+                      f"RMS of the front travel x/H against the measured one for 0 < T <= {T_wall:.3g} (the wall)",
+                      until=T_wall / scale))
     return out
 
 
@@ -726,29 +730,39 @@ class Builtin:
     depth: float  # the length `across` counts particles over [m]
     grids: dict[str, tuple[int, ...]]  # particles across `depth` for each suite grid
     quick_until: float | None = None  # [s]: the quick grid's shorter run (None: the case's own)
+    # the suite's wall variants (sphwall.suite.WALL_VARIANTS) run by default beside the methods: in
+    # the flows where Adami's or mDBC's defaults let a particle through a wall (REMEDY_VARIANTS)
+    wall_variants: tuple[str, ...] = ()
 
     def d0(self, across: int) -> float:
         return self.depth / across
 
 
+# The remedies of issue 14 (sphwall.suite.WALL_VARIANTS), run where the methods at their defaults let a
+# particle through a wall in the report grid: the dam breaks (a film on the upstream wall, the run-up)
+# and the standing wave (Adami at 25 and 30 across: a particle creeps through a side wall 0.12 m up at
+# t = 1.7 s). Still water and the channels keep every particle in without them.
+REMEDY_VARIANTS = ("adami-safety", "mdbc-rho0")
+
 CASES: dict[str, Builtin] = {
     b.name: b for b in [
         Builtin("hydrostatic", "still water 1 m x 0.5 m for 2 s: pressure against rho g (H - y), spurious "
                 "kinetic energy, particles lost", hydrostatic, score_hydrostatic, 0.5,
-                {"quick": (20,), "report": (20, 30, 40), "full": (20, 40, 80)}),
+                {"quick": (20,), "report": (20, 24, 28), "full": (20, 40, 80)}),
         Builtin("still-wedge", "still water 2.2 m x 0.5 m over a 45-degree wedge 0.26 m tall for 2 s "
                 "(English et al. 2022): pressure against rho g (H - y), on the slopes and at the apex too",
                 still_wedge, score_still_wedge, WEDGE_DEPTH,
                 {"quick": (20,), "report": (20, 25, 30), "full": (20, 40, 80)}),
         Builtin("standing-wave", "a small standing wave (k = pi/L) in a closed 1 m x 0.5 m tank: period against "
                 "omega^2 = g k tanh(kH), damping", standing_wave, score_standing_wave, 0.5,
-                {"quick": (20,), "report": (20, 30, 40), "full": (20, 40, 80)}),
+                {"quick": (20,), "report": (20, 24, 28), "full": (20, 40, 80)}, wall_variants=REMEDY_VARIANTS),
         Builtin("lobovsky", "the 2D dam break of Lobovsky et al. (2014), H = 0.3 m: pressure at 4 wall sensors "
                 "against the measured band, impact time, surge front", lobovsky, score_lobovsky, LOB_H,
-                {"quick": (30,), "report": (30, 40, 50), "full": (30, 60, 120)}),
+                {"quick": (30,), "report": (30, 34, 38), "full": (30, 60, 120)}, wall_variants=REMEDY_VARIANTS),
         Builtin("martin-moyce", "the Martin & Moyce (1952) column collapse, n2 = 2 (the paper's): front and "
                 "height against M&M's tables", martin_moyce_case, score_martin_moyce, 2 * 0.05715,
-                {"quick": (40,), "report": (40, 60, 80), "full": (40, 100, 200)}, quick_until=0.3),
+                {"quick": (40,), "report": (40, 48, 56), "full": (40, 100, 200)}, quick_until=0.3,
+                wall_variants=REMEDY_VARIANTS),
         Builtin("poiseuille", "body-force-driven flow between plates 1 mm apart (Morris et al. 1997), periodic "
                 "in x: the velocity profile against the transient series and at steady state", poiseuille,
                 score_channel, MORRIS_GAP, {"quick": (10,), "report": (10, 20, 40), "full": (10, 20, 40, 80)}),

@@ -180,7 +180,8 @@ def build_parser() -> argparse.ArgumentParser:
                         description="Run the built-in cases for the wall methods on a grid of resolutions "
                                     "through a result store (resumable: rerun to go on), and write scorecard.csv.")
     pu.add_argument("--cases", type=_comma_list, metavar="A,B", help="built-in cases (default: all)")
-    pu.add_argument("--walls", type=_comma_list, metavar="A,B", help="wall methods (default: all)")
+    pu.add_argument("--walls", type=_comma_list, metavar="A,B",
+                    help="wall methods, and the variants adami-safety, mdbc-rho0 (default: all)")
     pu.add_argument("--grid", choices=GRIDS, default="quick", help="resolutions (default: quick)")
     pu.add_argument("--out", type=Path, default=Path("runs/suite"), metavar="DIR",
                     help="folder of scorecard.csv (default runs/suite)")

@@ -97,7 +97,13 @@ def surface_height(x0: float, x, y, volume, h: float, d0: float, threshold: floa
 def read_probes(case, sim) -> dict[str, float]:
     """The values of every sensor of case.probes for the fluid of `sim` now, by
     series.csv column: p_<name> [Pa], u_<name>_<k>, v_<name>_<k> [m/s], eta_<name> [m]."""
-    points = case.sensor_points()
+    # the points are found once a simulation (its walls do not move): placing them checks every
+    # wall, a sixth of a row's cost in the Lobovsky case
+    cached = getattr(sim, "_sensor_points", None)
+    if cached is None or cached[0] is not case:
+        cached = (case, case.sensor_points())
+        sim._sensor_points = cached
+    points = cached[1]
     if not points:
         return {}
     nf = sim.fluid_count

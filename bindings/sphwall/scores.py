@@ -20,17 +20,21 @@ class Score(NamedTuple):
     metric: str
     value: float
     reference: float  # NaN: none
-    status: str  # pass, fail, info, n/a; failed (the suite: the run blew up)
+    status: str  # pass, fail, info, n/a; failed (the suite: the run blew up before `until`)
     unit: str
     doc: str
+    # [s] the simulated time the metric reads the series up to: a run that blew up
+    # later still measured it (inf: it reads the whole run or its final state)
+    until: float = math.inf
 
 
-def judged(metric: str, value: float, reference: float, ok: bool | None, unit: str, doc: str) -> Score:
+def judged(metric: str, value: float, reference: float, ok: bool | None, unit: str, doc: str,
+           until: float = math.inf) -> Score:
     """A Score whose status is pass/fail by `ok` (None: info), "n/a" for a NaN value."""
     if value is None or not math.isfinite(value):
-        return Score(metric, math.nan, reference, "n/a", unit, doc)
+        return Score(metric, math.nan, reference, "n/a", unit, doc, until)
     status = "info" if ok is None else ("pass" if ok else "fail")
-    return Score(metric, float(value), float(reference), status, unit, doc)
+    return Score(metric, float(value), float(reference), status, unit, doc, until)
 
 
 # ----------------------------------------------------------------------------

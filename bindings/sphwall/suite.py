@@ -14,14 +14,18 @@ nothing else is. `scorecard.csv` has one row a metric of a run:
     unit, lost, cpu_s, particle_steps_per_s, run_status
 
 `status` is the metric's (pass / fail against its target, info, or failed
-when the run blew up before it was measured); `lost` the fluid particles
+when the run blew up before the time the metric reads the series up to:
+Score.until; a Lobovsky peak before the blow-up is still a result); `lost` the fluid particles
 behind a wall at the end; `particle_steps_per_s` fluid particles x steps per
 CPU second of the run (one OpenMP thread each unless --threads).
 
 Grids (Builtin.grids): quick is one coarse resolution a case (martin-moyce
 run to 0.3 s instead of 0.4 s), sized so that every case x every wall runs in
-under 3 minutes on 2 cores; report is 3 resolutions a case; full goes 2x and
-4x finer than the coarsest.
+under 3 minutes on 2 cores; report is 3 resolutions a case, sized to run in
+under 10 minutes on 2 cores (a run costs about across^3: the finest is 1.33-1.5
+times the coarsest, 4 times for the channels, whose runs are small); full goes
+2x and 4x finer than the coarsest. Issue 16 measured both with --jobs 2
+--threads 1 (reports/suite/README.md gives the time of its own run).
 """
 from __future__ import annotations
 
@@ -66,10 +70,25 @@ def scoring_code() -> str:
     return h.hexdigest()[:12]
 
 
+# Wall variants the suite runs beside the methods at their defaults: issue 14's remedies for the
+# film that Adami's and mDBC's defaults (as PySPH and DualSPHysics have them) let through a wall in
+# the dam breaks (docs/wall-methods.md). name -> (wall method, its parameters).
+WALL_VARIANTS = {
+    "adami-safety": ("adami", {"adami": {"safety": 0.01}}),
+    "mdbc-rho0": ("mdbc", {"mdbc": {"rho_min": "rho0"}}),
+}
+
+
+def suite_walls() -> list[str]:
+    """The walls the suite knows: every wall method at its defaults, then WALL_VARIANTS."""
+    return wall_method_names() + list(WALL_VARIANTS)
+
+
 def suite_case(name: str, wall: str, across: int, grid: str) -> Case:
-    """The case of one point of the suite."""
+    """The case of one point of the suite (`wall`: a method or a WALL_VARIANTS name)."""
     b = builtin(name)
-    case = b.build(d0=b.d0(across), wall=wall)
+    method, params = WALL_VARIANTS.get(wall, (wall, {}))
+    case = b.build(d0=b.d0(across), wall=method, **params)
     if grid == "quick" and b.quick_until is not None:
         case = dataclasses.replace(case, run=dataclasses.replace(case.run, until=b.quick_until))
     return case
@@ -82,12 +101,14 @@ def suite_points(cases: Sequence[str] | None = None, walls: Sequence[str] | None
     if grid not in GRIDS:
         raise ValueError(f"--grid: {grid!r} is not a grid (known: {', '.join(GRIDS)})")
     cases = _names("--cases", cases, list(CASES), "a built-in case")
-    walls = _names("--walls", walls, wall_method_names(), "a wall method")
+    named = _names("--walls", walls, suite_walls(), "a wall method or a suite variant") if walls else None
     code = scoring_code()
     out = []
     for name in cases:
+        # by default the methods, and the variants the case asks for; named walls run in every case
+        case_walls = named or wall_method_names() + [v for v in WALL_VARIANTS if v in CASES[name].wall_variants]
         for across in CASES[name].grids[grid]:
-            for wall in walls:
+            for wall in case_walls:
                 case = suite_case(name, wall, across, grid)
                 data = case.to_dict()
                 data.get("solver", {}).pop("n_threads", None)
@@ -103,6 +124,20 @@ def _thin(series: dict, limit: int) -> dict:
     if n and keep[-1] != n - 1:
         keep.append(n - 1)
     return {k: [v[i] for i in keep] for k, v in series.items()}
+
+
+def measured_before(scores: list[dict], reached: float) -> list[dict]:
+    """The scores of a run that blew up after its row at time `reached`: a metric that
+    reads the series only up to a time by then (Score.until) is a result; the others
+    are not (value NaN, status failed)."""
+    return [s if s["until"] <= reached else {**s, "value": math.nan, "status": "failed"} for s in scores]
+
+
+def _last_good_time(series: dict) -> float:
+    """The time of the last row written before the blow-up (-inf: none); the rows are
+    written at good steps only, so a metric whose window ends by then is measured."""
+    t = series.get("t") or []
+    return float(t[-1]) if len(t) else -math.inf
 
 
 def suite_task(params: dict, n_threads: int, workdir: str | None) -> dict:
@@ -121,8 +156,8 @@ def suite_task(params: dict, n_threads: int, workdir: str | None) -> dict:
     nf = sim.fluid_count
     lost = lost_particles(case, sim.field("x")[:nf], sim.field("y")[:nf])
     scores = [s._asdict() for s in score(case, rows.data, sim)]
-    if outcome.status == "failed":  # what a blown-up run measured is not a result
-        scores = [{**s, "value": math.nan, "status": "failed"} for s in scores]
+    if outcome.status == "failed":
+        scores = measured_before(scores, _last_good_time(rows.data))
     return {"status": outcome.status, "message": outcome.message, "steps": sim.step_count, "t": sim.time,
             "fluid_particles": nf, "particles": sim.particle_count, "cpu_s": cpu, "lost": lost,
             "particle_steps_per_s": nf * sim.step_count / cpu if cpu > 0 else math.nan,

@@ -160,18 +160,53 @@ def test_suite_through_the_store_and_its_scorecard(tiny_grid, tmp_path, capsys):
     with ResultStore(tmp_path / "suite.sqlite") as store:
         out = suite_report.write_report(store, "quick", tmp_path / "report")
     text = (out / "README.md").read_text()
-    every = len(builtin.CASES) * len(sphwall.wall_method_names())  # the quick grid: one resolution a case
+    # the quick grid: one resolution a case, each wall method and the case's variants
+    every = sum(len(sphwall.wall_method_names()) + len(b.wall_variants) for b in builtin.CASES.values())
     assert "| nondiscrete |" in text and "## lobovsky" in text and f"4 of {every} runs stored" in text
     assert all((out / f"{c}.png").exists() for c in ("hydrostatic", "lobovsky"))
 
 
 def test_suite_points_cover_cases_walls_and_resolutions():
     points = suite.suite_points(grid="report")
-    walls = sphwall.wall_method_names()
-    assert len(points) == sum(len(b.grids["report"]) for b in builtin.CASES.values()) * len(walls)
+    methods = sphwall.wall_method_names()
+    assert suite.suite_walls() == methods + ["adami-safety", "mdbc-rho0"]
+    # every method in every case; the remedies' variants in the dam breaks
+    assert builtin.CASES["lobovsky"].wall_variants == builtin.CASES["martin-moyce"].wall_variants == (
+        "adami-safety", "mdbc-rho0")
+    assert len(points) == sum(len(b.grids["report"]) * (len(methods) + len(b.wall_variants))
+                              for b in builtin.CASES.values())
+    assert {p["wall"] for p in points if p["case"] == "hydrostatic"} == set(methods)
+    named = suite.suite_points(["hydrostatic"], ["adami-safety"], "quick")  # a variant named runs anywhere
+    assert [p["wall"] for p in named] == ["adami-safety"]
+    # a variant is its method with the remedy's parameter, and nothing else changed
+    by = {(p["case"], p["wall"], p["across"]): p["data"]["solver"] for p in points}
+    for variant, method, section, key, value in (("adami-safety", "adami", "adami", "safety", 0.01),
+                                                 ("mdbc-rho0", "mdbc", "mdbc", "rho_min", "rho0")):
+        remedied, plain = by[("lobovsky", variant, 30)], by[("lobovsky", method, 30)]
+        assert remedied["wall_method"] == method and remedied[section][key] == value
+        assert {k: v for k, v in remedied.items() if k != section} == {k: v for k, v in plain.items() if k != section}
     mm = [p for p in suite.suite_points(["martin-moyce"], ["adami"], "quick")]
     assert mm[0]["data"]["run"]["until"] == builtin.CASES["martin-moyce"].quick_until
     assert all("n_threads" not in p["data"]["solver"] for p in points)
     with pytest.raises(ValueError, match="^--grid"):
         suite.suite_points(grid="huge")
     assert math.isclose(points[0]["d0"], builtin.CASES[points[0]["case"]].d0(points[0]["across"]))
+
+
+def test_a_blown_up_run_keeps_the_metrics_it_measured_before():
+    """A metric that reads the series up to a time the run reached is a result of a run that
+    blew up later (a Lobovsky peak before a film particle crossed the upstream wall); the
+    others are not."""
+    case = builtin.lobovsky(d0=0.3 / 30, wall="adami")
+    T = [0.0, 1.0, 2.0, 3.0, 4.0, 4.5]  # rows up to T = 4.5: a run that stopped there
+    t = [x / builtin.lobovsky_time_scale(case) for x in T]
+    series = {"t": t, "front": [0.6, 0.9, 1.4, 1.61, 1.61, 1.61],
+              **{f"p_S{i}": [x * 1000.0 * 9.81 * 0.3 for x in (0, 0, 0.1 * i, 2.0, 0.5, 0.5)] for i in range(1, 5)}}
+    scores = [s._asdict() for s in builtin.score(case, series, None)]
+    kept = {s["metric"]: s for s in suite.measured_before(scores, t[-1])}
+    # its window ends at T = 4
+    assert kept["peak_S1"]["status"] in ("pass", "fail") and kept["peak_S1"]["value"] == pytest.approx(2.0)
+    assert math.isfinite(kept["impact_T"]["value"])
+    assert kept["band_S1"]["status"] == "failed" and math.isnan(kept["band_S1"]["value"])  # reads to T = 7
+    early = {s["metric"]: s for s in suite.measured_before(scores, t[3])}  # stopped at T = 3: before the window's end
+    assert early["peak_S1"]["status"] == "failed"
