@@ -39,7 +39,9 @@ from . import martin_moyce as mm
 from .folder_runs import extension_sha, read_result, run_locked, source_state, write_result
 
 RUNS = mm.RUNS / "artefacts"
-VARIANTS = ("nondiscrete", "nondiscrete-printed", "repulsive", "dynamic", "adami", "mdbc")
+# the repulsive wall in libsph's default form (the guide's A), as this study has run it since 0.5;
+# reports/fidelity measures the gap of SPHysics' form
+VARIANTS = ("nondiscrete", "nondiscrete-printed", "repulsive-guide", "dynamic", "adami", "mdbc")
 SNAP_TIMES = {2: (0.08, 0.3), 1: (0.44, 0.6)}  # [s]: Figs. 5, 6; Fig. 7 and later
 CHECKPOINT_EVERY = 4000  # steps (as the reproduction)
 

@@ -56,6 +56,13 @@ HEIGHT_BANDS = {"H_wall": (0.0, 2.0), "H_off3": (3.0, 5.0)}  # in d0, from the u
 # viscosity, a Shepard filter every 30 steps. SPHysics (2007) has no density
 # diffusion term; the filter is its treatment of the density, so Eq. 16 is off.
 SPHYSICS = {"viscosity": "laminar-sps", "shepard_every": 30, "diffusion": 0.0}
+# SPHysics 2D's own fluid (reports/fidelity, case `sphysics`): artificial viscosity alpha = 0.1, h = 0.92
+# sqrt(2) d0, Tait with gamma 7 (EoS_Tait_2D.f), XSPH eps = 0.5 (SPHYSICSgen_2D.f); c0 = 10 sqrt(g H0) is
+# set per n2 (Experiment.case). The repulsive wall's SPHysics form: experiments/peers/libsph_side.py.
+SPHYSICS_DEFAULTS = {"viscosity": "artificial", "artificial_alpha": 0.1, "shepard_every": 30, "diffusion": 0.0,
+                     "h_over_d0": 0.92 * math.sqrt(2.0), "eos": "tait", "tait_gamma": 7.0, "xsph": 0.5}
+SPHYSICS_COEF = 10.0  # c0 = coef sqrt(g H0) with SPHysics' defaults (Table 2 has 10 sqrt 2)
+REPULSIVE_AS_SPHYSICS = {"receding": True, "eps_z": "wall", "scale": "swl", "drag": "implicit"}
 
 
 @dataclass(frozen=True)
@@ -77,23 +84,41 @@ VARIANTS = {
     "nondiscrete-walllaw": Variant("nondiscrete", "non-discrete, wall law", {"nondiscrete": {"friction": "wall-law"}}),
     "nondiscrete-walllaw-spalding": Variant("nondiscrete", "non-discrete, wall law (Spalding)",
                                             {"nondiscrete": {"friction": "wall-law", "profile": "spalding"}}),
-    "repulsive": Variant("repulsive", "repulsive particles", SPHYSICS, "H_off3"),
+    # The repulsive wall as SPHysics 2D has it (issue 14; reports/fidelity): its receding A, eps(z) from the
+    # wall particle, A scaled by beta = coef/10 (monaghanBC_2D.f, getdata_2D.f), the receding drag implicit
+    # (libsph's one departure: SPHysics' explicit drag loses particles through the corner).
+    "repulsive": Variant("repulsive", "repulsive particles (as SPHysics)",
+                         {**SPHYSICS, "repulsive": REPULSIVE_AS_SPHYSICS}, "H_off3"),
+    # The same wall in libsph's default form (the guide's A = 0.01 c^2/h): not in experiments()
+    "repulsive-guide": Variant("repulsive", "repulsive particles (guide's A)", SPHYSICS, "H_off3"),
     "dynamic": Variant("dynamic", "dynamic particles", SPHYSICS, "H_off3"),
     # The walls users compare against today, with the same fluid (Table 2's), so
     # that only the wall differs: Adami et al. (2012) and mDBC (English et al. 2022).
     "adami": Variant("adami", "Adami et al.", SPHYSICS, "H_off3"),
     "mdbc": Variant("mdbc", "mDBC", SPHYSICS, "H_off3"),
     # Issue 14: the adami wall with the wall lines' safety force (safety = 0.01: D = 0.01 c^2), mDBC with
-    # its corrected density floored at rho0 (rho_min); not in experiments()
+    # its corrected density floored at rho0 (rho_min). At their defaults (the variants above, as their
+    # reference codes) both let a film particle through the upstream wall or the floor with Verlet
+    # (reports/fidelity/findings.md); experiments() runs both.
     "adami-safety": Variant("adami", "Adami et al., safety force", {**SPHYSICS, "adami": {"safety": 0.01}}, "H_off3"),
     "mdbc-rho0": Variant("mdbc", "mDBC, rho_b >= rho0", {**SPHYSICS, "mdbc": {"rho_min": "rho0"}}, "H_off3"),
+    # SPHysics 2D's own defaults (its example's: artificial viscosity alpha = 0.1, c0 = 10 sqrt(g H0),
+    # h = 0.92 sqrt(2) d0, Tait, XSPH 0.5, Shepard every 30), as reports/fidelity's case `sphysics`
+    "repulsive-sphysics": Variant("repulsive", "repulsive particles, SPHysics' defaults",
+                                  {**SPHYSICS_DEFAULTS, "repulsive": REPULSIVE_AS_SPHYSICS}, "H_off3"),
+    "dynamic-sphysics": Variant("dynamic", "dynamic particles, SPHysics' defaults", SPHYSICS_DEFAULTS, "H_off3"),
 }
 INTEGRATORS = {"verlet": "Verlet", "predictor-corrector": "PC", "symplectic": "symplectic"}
-# The integrators each particle wall runs with: Table 2's two for the paper's walls;
-# for the newer walls Verlet and the integrator of their reference code
-# (PySPH's predictor-corrector for Adami's, DualSPHysics' symplectic for mDBC).
+# The integrators each particle-wall variant runs with at every n2: Table 2's two for the paper's
+# walls; for the newer walls Verlet and the integrator of their reference code (PySPH's
+# predictor-corrector for Adami's, DualSPHysics' symplectic for mDBC), at their defaults and with
+# issue 14's remedies (Verlet at the defaults lets a film particle through; mDBC's symplectic run
+# keeps it out without the floor).
 WALL_INTEGRATORS = {"repulsive": ("verlet", "predictor-corrector"), "dynamic": ("verlet", "predictor-corrector"),
-                    "adami": ("verlet", "predictor-corrector"), "mdbc": ("verlet", "symplectic")}
+                    "adami": ("verlet", "predictor-corrector"), "adami-safety": ("verlet", "predictor-corrector"),
+                    "mdbc": ("verlet", "symplectic"), "mdbc-rho0": ("verlet",)}
+# SPHysics' own defaults, at the paper's n2 = 2 only, with SPHysics' integrator (Verlet)
+SPHYSICS_DEFAULT_RUNS = (("repulsive-sphysics", "verlet"), ("dynamic-sphysics", "verlet"))
 
 
 @dataclass(frozen=True)
@@ -136,8 +161,11 @@ class Experiment:
     def case(self, n_threads: int = 1) -> sphwall.Case:
         v = VARIANTS[self.variant]
         np_ = ACROSS * ACROSS * self.n2 if self.np is None else self.np
+        solver = dict(v.solver)
+        if solver.get("viscosity") == "artificial":  # SPHysics' defaults: its c0
+            solver.setdefault("sound_speed", SPHYSICS_COEF * math.sqrt(G * self.n2 * W0))
         case = sphwall.martin_moyce(n2=self.n2, np=np_, tank_length=self.tank_length, wall=v.wall, a=0.01, b=self.b,
-                                    integrator=self.integrator, n_threads=n_threads, **v.solver)
+                                    integrator=self.integrator, n_threads=n_threads, **solver)
         case.run.until = self.t_end / self.time_scale()
         case.run.every = ROW_EVERY
         case.info.update({"experiment": self.name, "variant": self.variant, "T_end": self.t_end})
@@ -162,15 +190,18 @@ class Experiment:
 
 def experiments() -> list[Experiment]:
     """Every run of the reproduction: for each n2, the non-discrete wall with
-    Verlet as the paper ran it (project defaults, and as printed), and both
-    particle walls with the integrators of WALL_INTEGRATORS."""
+    Verlet as the paper ran it (project defaults, and as printed), and the
+    particle-wall variants with the integrators of WALL_INTEGRATORS; at n2 = 2
+    also SPHysics' own defaults (SPHYSICS_DEFAULT_RUNS)."""
     out = []
     for n2 in N2:
         out.append(Experiment(n2, "nondiscrete", "verlet"))
         out.append(Experiment(n2, "nondiscrete-printed", "verlet"))
-        for wall, integrators in WALL_INTEGRATORS.items():
+        for variant, integrators in WALL_INTEGRATORS.items():
             for integ in integrators:
-                out.append(Experiment(n2, wall, integ))
+                out.append(Experiment(n2, variant, integ))
+        if n2 == 2:
+            out.extend(Experiment(n2, v, integ) for v, integ in SPHYSICS_DEFAULT_RUNS)
     return out
 
 

@@ -33,7 +33,9 @@ from .reference import SOURCES, points, sources  # noqa: E402
 OUT = ROOT / "reports" / "martin_moyce"
 
 COLOURS = {"nondiscrete": "tab:blue", "nondiscrete-printed": "tab:purple", "repulsive": "tab:red",
-           "dynamic": "tab:green", "adami": "tab:orange", "mdbc": "tab:brown"}
+           "dynamic": "tab:green", "adami": "tab:orange", "mdbc": "tab:brown", "adami-safety": "tab:olive",
+           "mdbc-rho0": "tab:pink", "repulsive-sphysics": "salmon", "dynamic-sphysics": "yellowgreen",
+           "repulsive-guide": "darkred", "nondiscrete-walllaw": "tab:cyan", "nondiscrete-walllaw-spalding": "navy"}
 STYLES = {"verlet": "-", "predictor-corrector": "--", "symplectic": ":"}
 # the particle walls: every variant whose wall is not the non-discrete one
 PARTICLE_WALLS = [k for k, v in mm.VARIANTS.items() if v.wall != "nondiscrete"]
@@ -465,12 +467,22 @@ def readme(runs, errors, rt, params, tables) -> str:
       "(i + ½) d0 from the corner, hydrostatic.")
     w("- Runs: the non-discrete wall with Verlet, as the paper ran it (Table 1: eddy viscosity a = 0.01, wall "
       "roughness b = 0.01, Eq. 16 flux 0.4), with the project's defaults (γ renormalisation and hydrostatic "
-      "density flux) and as printed in the paper (`nondiscrete.renormalise = false, diffusion_hydrostatic = 0`); the "
-      "repulsive and the dynamic particle walls with the SPHysics-like settings of Table 2 (laminar + SPS "
-      "viscosity, Shepard filter every 30 steps, no Eq. 16 flux: SPHysics has none, its filter treats the "
-      "density), each with Verlet and with predictor–corrector; the Adami and the mDBC walls with the same "
-      "fluid, so that only the wall differs, each with Verlet and with the integrator of its reference code "
-      "(predictor–corrector for Adami's, as PySPH; symplectic for mDBC, as DualSPHysics).")
+      "density flux) and as printed in the paper (`nondiscrete.renormalise = false, diffusion_hydrostatic = 0`). "
+      "The particle walls with the SPHysics-like fluid of Table 2 (laminar + SPS viscosity, Shepard filter every "
+      "30 steps, no Eq. 16 flux: SPHysics has none, its filter treats the density):")
+    w("  - the repulsive wall as SPHysics 2D's code has it (monaghanBC_2D.f: its receding A, eps(z) from the wall "
+      "particle, A scaled by beta = coef/10; `[solver.repulsive] receding, eps_z = wall, scale = swl`), its "
+      "receding drag taken implicitly (`drag = implicit`, libsph's one departure: SPHysics' explicit drag loses "
+      "particles through the corner; reports/fidelity), and the dynamic wall, each with Verlet and with "
+      "predictor–corrector (Table 2's two);")
+    w("  - the Adami and the mDBC walls with the same fluid, so that only the wall differs: at their defaults, as "
+      "their reference codes (PySPH, DualSPHysics), with Verlet and with the integrator of that code "
+      "(predictor–corrector for Adami's, symplectic for mDBC), and with issue 14's remedies for the film that "
+      "their defaults let through the upstream wall or the floor (Adami: `[solver.adami] safety = 0.01`, a push "
+      "from the wall line; mDBC: `[solver.mdbc] rho_min = rho0`);")
+    w("  - at n² = 2, the repulsive and the dynamic walls with SPHysics 2D's own defaults (its example's: "
+      "artificial viscosity α = 0.1, c0 = 10 (g H0)^½, h = 0.92 √2 d0, Tait, XSPH 0.5, Shepard every 30, "
+      "Verlet), the settings of reports/fidelity's case `sphysics`.")
     w(f"- Each run stops at T = {mm.T_END:g} (past the last measured point) or when its front reaches "
       f"Z = {mm.Z_STOP:g}, one W0 from the downstream wall, whichever comes first; "
       "a blow-up ends a run and is kept as its result, with the library's message.")
@@ -525,9 +537,14 @@ def readme(runs, errors, rt, params, tables) -> str:
     w("- The height is the highest fluid particle in a narrow band: a single particle thrown up the wall counts. "
       "Where a particle wall throws fluid up the upstream wall, the height curve follows that spray, not the "
       "column (see the snapshots).")
-    w("- The particle walls run with Table 2's fluid model (laminar + SPS, Shepard filter), the non-discrete wall "
-      "with Table 1's (eddy viscosity, Eq. 16): as in the paper, a difference between them is the wall and the "
-      "fluid model together. The integrator is the one difference within a particle wall.")
+    w("- The particle walls run with Table 2's fluid model (laminar + SPS, Shepard filter; at n² = 2 also with "
+      "SPHysics' own defaults), the non-discrete wall with Table 1's (eddy viscosity, Eq. 16): as in the paper, a "
+      "difference between them is the wall and the fluid model together. The integrator is the one difference "
+      "within a particle-wall variant.")
+    w("- Adami's and mDBC's walls at their defaults are their reference codes' (PySPH's, whose own run lets film "
+      "particles through the upstream wall too, and DualSPHysics'; reports/fidelity): where such a run stops on a "
+      "crossing, its row in the runs table gives the library's message, and the remedied variant beside it "
+      "(`safety`, `rho_min`) is the one that covers the whole flow.")
     w("- The n² = 2 front after T = 3.3 is compared with digitised points only; the n² = 1 heights have an "
       "unstated time axis (see Measured data).")
     w("- Nothing was tuned: every run uses the parameters above, set before any comparison was made.\n")
