@@ -22,7 +22,7 @@ CPU second of the run (one OpenMP thread each unless --threads).
 Grids (Builtin.grids): quick is one coarse resolution a case (martin-moyce
 run to 0.3 s instead of 0.4 s), sized so that every case x every wall runs in
 under 3 minutes on 2 cores; report is 3 resolutions a case, sized to run in
-under 10 minutes on 2 cores (a run costs about across^3: the finest is 1.33-1.5
+under 10 minutes on 2 cores (a run costs about across^3: the finest is 1.27-1.5
 times the coarsest, 4 times for the channels, whose runs are small); full goes
 2x and 4x finer than the coarsest. Issue 16 measured both with --jobs 2
 --threads 1 (reports/suite/README.md gives the time of its own run).
@@ -71,8 +71,8 @@ def scoring_code() -> str:
 
 
 # Wall variants the suite runs beside the methods at their defaults: issue 14's remedies for the
-# film that Adami's and mDBC's defaults (as PySPH and DualSPHysics have them) let through a wall in
-# the dam breaks (docs/wall-methods.md). name -> (wall method, its parameters).
+# particle that Adami's and mDBC's defaults (as PySPH and DualSPHysics have them) let through a wall
+# in the cases of builtin.REMEDY_VARIANTS (docs/wall-methods.md). name -> (wall method, its parameters).
 WALL_VARIANTS = {
     "adami-safety": ("adami", {"adami": {"safety": 0.01}}),
     "mdbc-rho0": ("mdbc", {"mdbc": {"rho_min": "rho0"}}),
