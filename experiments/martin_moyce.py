@@ -58,7 +58,7 @@ HEIGHT_BANDS = {"H_wall": (0.0, 2.0), "H_off3": (3.0, 5.0)}  # in d0, from the u
 SPHYSICS = {"viscosity": "laminar-sps", "shepard_every": 30, "diffusion": 0.0}
 # SPHysics 2D's own fluid (reports/fidelity, case `sphysics`): artificial viscosity alpha = 0.1, h = 0.92
 # sqrt(2) d0, Tait with gamma 7 (EoS_Tait_2D.f), XSPH eps = 0.5 (SPHYSICSgen_2D.f); c0 = 10 sqrt(g H0) is
-# set per n2 (Experiment.case). The repulsive wall's SPHysics form: experiments/peers/libsph_side.py.
+# set per n2 (Variant.sound_coef). The repulsive wall's SPHysics form: experiments/peers/libsph_side.py.
 SPHYSICS_DEFAULTS = {"viscosity": "artificial", "artificial_alpha": 0.1, "shepard_every": 30, "diffusion": 0.0,
                      "h_over_d0": 0.92 * math.sqrt(2.0), "eos": "tait", "tait_gamma": 7.0, "xsph": 0.5}
 SPHYSICS_COEF = 10.0  # c0 = coef sqrt(g H0) with SPHysics' defaults (Table 2 has 10 sqrt 2)
@@ -71,6 +71,7 @@ class Variant:
     label: str
     solver: dict = field(default_factory=dict)  # Solver fields over the library's defaults
     height: str = "H_wall"  # the series column the paper's reading of the height uses
+    sound_coef: float | None = None  # c0 = sound_coef sqrt(g H0) at each n2; None: the case's (Table 2's)
 
 
 VARIANTS = {
@@ -105,8 +106,9 @@ VARIANTS = {
     # SPHysics 2D's own defaults (its example's: artificial viscosity alpha = 0.1, c0 = 10 sqrt(g H0),
     # h = 0.92 sqrt(2) d0, Tait, XSPH 0.5, Shepard every 30), as reports/fidelity's case `sphysics`
     "repulsive-sphysics": Variant("repulsive", "repulsive particles, SPHysics' defaults",
-                                  {**SPHYSICS_DEFAULTS, "repulsive": REPULSIVE_AS_SPHYSICS}, "H_off3"),
-    "dynamic-sphysics": Variant("dynamic", "dynamic particles, SPHysics' defaults", SPHYSICS_DEFAULTS, "H_off3"),
+                                  {**SPHYSICS_DEFAULTS, "repulsive": REPULSIVE_AS_SPHYSICS}, "H_off3", SPHYSICS_COEF),
+    "dynamic-sphysics": Variant("dynamic", "dynamic particles, SPHysics' defaults", SPHYSICS_DEFAULTS, "H_off3",
+                                SPHYSICS_COEF),
 }
 INTEGRATORS = {"verlet": "Verlet", "predictor-corrector": "PC", "symplectic": "symplectic"}
 # The integrators each particle-wall variant runs with at every n2: Table 2's two for the paper's
@@ -162,8 +164,8 @@ class Experiment:
         v = VARIANTS[self.variant]
         np_ = ACROSS * ACROSS * self.n2 if self.np is None else self.np
         solver = dict(v.solver)
-        if solver.get("viscosity") == "artificial":  # SPHysics' defaults: its c0
-            solver.setdefault("sound_speed", SPHYSICS_COEF * math.sqrt(G * self.n2 * W0))
+        if v.sound_coef is not None:
+            solver["sound_speed"] = v.sound_coef * math.sqrt(G * self.n2 * W0)
         case = sphwall.martin_moyce(n2=self.n2, np=np_, tank_length=self.tank_length, wall=v.wall, a=0.01, b=self.b,
                                     integrator=self.integrator, n_threads=n_threads, **solver)
         case.run.until = self.t_end / self.time_scale()

@@ -170,9 +170,9 @@ def test_suite_points_cover_cases_walls_and_resolutions():
     points = suite.suite_points(grid="report")
     methods = sphwall.wall_method_names()
     assert suite.suite_walls() == methods + ["adami-safety", "mdbc-rho0"]
-    # every method in every case; the remedies' variants in the dam breaks
+    # every method in every case; the remedies' variants where the defaults cross a wall
     assert builtin.CASES["lobovsky"].wall_variants == builtin.CASES["martin-moyce"].wall_variants == (
-        "adami-safety", "mdbc-rho0")
+        builtin.CASES["standing-wave"].wall_variants) == ("adami-safety", "mdbc-rho0")
     assert len(points) == sum(len(b.grids["report"]) * (len(methods) + len(b.wall_variants))
                               for b in builtin.CASES.values())
     assert {p["wall"] for p in points if p["case"] == "hydrostatic"} == set(methods)
