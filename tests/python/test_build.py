@@ -4,6 +4,7 @@ import sys
 from pathlib import Path
 
 import cffi
+import pytest
 
 import sphwall
 from sphwall import ffi, lib
@@ -49,3 +50,43 @@ def test_default_def_carries_the_cookie_and_version_matches_header():
     assert d.cookie == lib.SPH_DEF_COOKIE
     assert sphwall.version() == f"{lib.SPH_VERSION_MAJOR}.{lib.SPH_VERSION_MINOR}.{lib.SPH_VERSION_PATCH}"
     assert ffi.sizeof("sph_wall_segment") == 13 * 8
+
+
+def _simd_loops(path: Path, functions: tuple) -> list:
+    """The line of each `for` after a `#pragma omp simd` inside the named functions."""
+    lines, found, inside = path.read_text().splitlines(), [], None
+    for no, line in enumerate(lines, 1):
+        m = re.match(r"static .*\b(\w+)\(", line)
+        if m:
+            inside = m.group(1)
+        if inside in functions and line.strip() == "#pragma omp simd":
+            found.append(no + 1)
+    return found
+
+
+def test_the_fluid_loops_lanes_vectorise_with_the_projects_flags():
+    """fluid.c's pair loops must compile to vector code on this machine's ISA with
+    mk/flags.mk's flags: without -fno-trapping-math GCC 12 left them scalar on AVX2
+    (2x the fluid stage's time, bitwise the same results, so no other test sees it)."""
+    import os
+    import shutil
+    import subprocess
+
+    cc = os.environ.get("CC", "cc")
+    if not shutil.which(cc):
+        pytest.skip(f"no C compiler {cc}")
+    version = subprocess.run([cc, "--version"], capture_output=True, text=True).stdout
+    if "Free Software Foundation" not in version:
+        pytest.skip("the check reads GCC's -fopt-info report")
+    fluid = ROOT / "libsph" / "src" / "fluid.c"
+    loops = _simd_loops(fluid, ("fluid_pairs_half", "strain_pairs_half"))
+    assert len(loops) == 2
+    f = sphwall_build.FLAGS
+    args = [cc, *f["CSTD"], *f["OPT"], *sphwall_build.ARCH, *f["MATH"], *f["OMP"],
+            *(f"-I{d}" for d in sphwall_build.INCLUDE_DIRS), "-c", str(fluid), "-o", os.devnull,
+            "-fopt-info-vec-optimized"]
+    report = subprocess.run(args, capture_output=True, text=True, check=True).stderr
+    vectorised = {int(m) for m in re.findall(r"fluid\.c:(\d+):\d+: optimized: loop vectorized", report)}
+    # GCC gives the loop's place as its for line or the first line of its body
+    missed = [no for no in loops if not vectorised & {no, no + 1}]
+    assert not missed, (missed, sorted(vectorised))
