@@ -2,8 +2,10 @@
  *   build/bench_column [np_across=50] [n2=2] [steps=400] [threads=0] [method=nondiscrete] [fluid=eddy]
  * prints particle-steps per second and each stage's ns per fluid particle-step.
  * fluid = table2: Table 2's fluid for the particle walls, laminar + SPS,
- * Shepard every 30 steps, no density diffusion (experiments/martin_moyce.py SPHYSICS). The pytest-benchmark suite is the
- * reference (make bench); this is the C-only figure. */
+ * Shepard every 30 steps, no density diffusion (experiments/martin_moyce.py SPHYSICS).
+ * fluid = dualsphysics: the peers' as-dualsphysics variant (experiments/peers/libsph_side.py), Tait, symplectic,
+ * artificial viscosity, DualSPHysics' pair forms and time-step rule, no Shepard filter, no density diffusion.
+ * The pytest-benchmark suite is the reference (make bench); this is the C-only figure. */
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -19,9 +21,9 @@ int main(int argc, char **argv)
     const int threads = argc > 4 ? atoi(argv[4]) : 0;
     const char *method = argc > 5 ? argv[5] : "nondiscrete";
     const char *fluid = argc > 6 ? argv[6] : "eddy";
-    const int table2 = strcmp(fluid, "table2") == 0;
-    if (!table2 && strcmp(fluid, "eddy") != 0) {
-        fprintf(stderr, "fluid: eddy or table2, not %s\n", fluid);
+    const int table2 = strcmp(fluid, "table2") == 0, dsph = strcmp(fluid, "dualsphysics") == 0;
+    if (!table2 && !dsph && strcmp(fluid, "eddy") != 0) {
+        fprintf(stderr, "fluid: eddy, table2 or dualsphysics, not %s\n", fluid);
         return 1;
     }
     const double W0 = 0.05715, H0 = n2 * W0, d0 = W0 / nx, L = 8.0 * W0, g = 9.81;
@@ -53,6 +55,17 @@ int main(int argc, char **argv)
     if (table2) {
         def.viscosity = SPH_VISCOSITY_LAMINAR_SPS;
         def.shepard_every = 30;
+        def.diffusion = 0.0;
+    }
+    if (dsph) {
+        def.eos = SPH_EOS_TAIT;
+        def.integrator = SPH_INTEGRATOR_SYMPLECTIC;
+        def.viscosity = SPH_VISCOSITY_ARTIFICIAL;
+        def.artificial_alpha = 0.1;
+        def.momentum_form = SPH_MOMENTUM_RHO_PRODUCT;
+        def.continuity_form = SPH_CONTINUITY_DENSITY_RATIO;
+        def.tensile = 1;
+        def.dt_rule = SPH_DT_DUALSPHYSICS;
         def.diffusion = 0.0;
     }
     sph_world *w;

@@ -121,8 +121,8 @@ const char *sph_continuity_form_doc(int f) { return sph_continuity_form_name(f) 
 
 /* The reference loop: every viscosity, SPS included, and every momentum and
  * continuity form and the tensile correction, through the shared pair terms
- * of pair.h. The half-block loop below is the fast path for the defaults'
- * forms and the other viscosities, and must agree with this one to rounding
+ * of pair.h. The half-block loop below is the fast path for all of them
+ * (SPS with periodic images aside), and must agree with this one to rounding
  * (tested). */
 static void fluid_rates_reference(sph_world *w)
 {
@@ -353,9 +353,21 @@ static inline double lane_fq(int kern, double q, double inv_q)
 #define SPH_ALWAYS_INLINE inline
 #endif
 
+/* W/norm of the kernel, f(q) (internal.h, sph_kernel_f), in the lanes' form: q < 2 given,
+ * both cubic pieces computed, then selected */
+static inline double lane_f(int kern, double q)
+{
+    const double c = 1.0 - 0.5 * q, c2 = c * c, t = 2.0 - q;
+    const double inner = 1.0 - 1.5 * q * q + 0.75 * q * q * q, outer = 0.25 * t * t * t;
+    return kern == SPH_KERNEL_WENDLAND ? c2 * c2 * (2.0 * q + 1.0) : q < 1.0 ? inner : outer;
+}
+
+/* `forms` (a constant at each call site) = 1: DualSPHysics' pair forms as the
+ * reference loop has them (pair.h: sph_pair_pressure, sph_pair_continuity),
+ * each chosen by k as a select, so one copy serves every combination of them. */
 static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *pk, int s, const int *rb,
-                                    const int *re, int nrun, int model, int kern, double diff, double hgx, double hgy,
-                                    double mass, double *nu_out, long *pairs_out)
+                                    const int *re, int nrun, int model, int kern, int forms, double diff, double hgx,
+                                    double hgy, double mass, double *nu_out, long *pairs_out)
 {
     const double *restrict px = pk->x, *restrict py = pk->y, *restrict pvx = pk->vx, *restrict pvy = pk->vy,
                            *restrict prh = pk->rho, *restrict ppr = pk->pr, *restrict pfl = pk->fluid;
@@ -366,6 +378,11 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
     const double *restrict ptxx = pk->tau_xx, *restrict ptxy = pk->tau_xy, *restrict ptyy = pk->tau_yy;
     const int sps = model == SPH_VISCOSITY_LAMINAR_SPS;
     const double txxi = sps ? ptxx[s] : 0.0, txyi = sps ? ptxy[s] : 0.0, tyyi = sps ? ptyy[s] : 0.0;
+    /* the forms' constants: P_i, 1/rho_i, Monaghan's R_i (pair.h, sph_pair_pressure) */
+    const int rho_product = forms && k->momentum == SPH_MOMENTUM_RHO_PRODUCT;
+    const int ratio = forms && k->continuity == SPH_CONTINUITY_DENSITY_RATIO, tensile = forms && k->tensile;
+    const double pi_full = pri * rhoi * rhoi, inv_rhoi = 1.0 / rhoi, ri_t = (pri > 0.0 ? 0.01 : -0.2) * pri;
+    const double w_dp = k->w_scale * k->inv_w_dp;
     double sax[SPH_VEC] = {0}, say[SPH_VEC] = {0}, sdr[SPH_VEC] = {0}, sdd[SPH_VEC] = {0}, numax[SPH_VEC] = {0};
     long pairs[SPH_VEC] = {0};
     for (int run = 0; run < nrun; run++) {
@@ -381,13 +398,30 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
                 const double q = sqrt(r2s) * inv_h;
                 const double vdx = vxi - pvx[kk], vdy = vyi - pvy[kk];
                 const double vr = vdx * dx + vdy * dy, rhoj = prh[kk];
-                /* one division serves 1/q, 1/(r^2 + eps^2) and 1/(rho_i + rho_j) */
-                const double r2e = r2s + eps2, rs = rhoi + rhoj, r2e_rs = r2e * rs;
-                const double inv = 1.0 / (q * r2e_rs), inv_q = inv * r2e_rs, iq = inv * q;
+                /* one division serves 1/q, 1/(r^2 + eps^2) and 1/(rho_i + rho_j), and 1/rho_j for the forms */
+                const double r2e = r2s + eps2, rs = rhoi + rhoj, r2e_rs = r2e * rs, den = q * r2e_rs;
+                double inv, inv_rhoj = 0.0;
+                if (forms) {
+                    const double inv_j = 1.0 / (den * rhoj);
+                    inv = inv_j * rhoj;
+                    inv_rhoj = inv_j * den;
+                } else {
+                    inv = 1.0 / den;
+                }
+                const double inv_q = inv * r2e_rs, iq = inv * q;
                 const double inv_r2e = iq * rs, inv_rs = iq * r2e;
                 const double F = in ? fr * lane_fq(kern, q, inv_q) : 0.0; /* F = W'/r */
-                const double mF = mass * F;
-                double radial = -(pri + ppr[kk]) * mF, along = 0.0, nu = 0.0;
+                const double mF = mass * F, prj = ppr[kk];
+                double pt = pri + prj;
+                if (forms) {
+                    /* (P_i + P_j) / (rho_i rho_j), and f^4 (R_i + R_j), f = W / W(dp) */
+                    const double prod = (pi_full + prj * rhoj * rhoj) * inv_rhoi * inv_rhoj;
+                    const double f = w_dp * lane_f(kern, q), f2 = f * f;
+                    const double tens = f2 * f2 * (ri_t + (prj > 0.0 ? 0.01 : -0.2) * prj);
+                    pt = rho_product ? prod : pt;
+                    pt += tensile ? tens : 0.0;
+                }
+                double radial = -pt * mF, along = 0.0, nu = 0.0;
                 if (model == SPH_VISCOSITY_EDDY) {
                     /* Eq. 10 and Eq. 8 (pair.h, sph_pair_momentum) */
                     const double nu_in = eddy * sqrt((vdx * vdx + vdy * vdy) * inv_r2e);
@@ -414,13 +448,19 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
                 }
                 /* Eq. 9 is symmetric in i and j; the density flux of Eq. 16 is antisymmetric */
                 const double dg = diff * F, cont = mF * vr, flux = (rhoi - rhoj - hgx * dx - hgy * dy) * dg;
+                double cont_i = cont, cont_j = cont;
+                if (forms) {
+                    /* rho_i / rho_j times i's term, rho_j / rho_i times j's */
+                    cont_i = ratio ? cont * rhoi * inv_rhoj : cont;
+                    cont_j = ratio ? cont * rhoj * inv_rhoi : cont;
+                }
                 sax[l] += fx;
                 say[l] += fy;
-                sdr[l] += cont + flux;
+                sdr[l] += cont_i + flux;
                 sdd[l] += dg;
                 bax[kk] -= fx;
                 bay[kk] -= fy;
-                bdr[kk] += cont - flux;
+                bdr[kk] += cont_j - flux;
                 bdd[kk] += dg;
                 numax[l] = nu > numax[l] ? nu : numax[l];
             }
@@ -573,9 +613,26 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
             }                                                                                               \
         }                                                                                                   \
     }
+/* one copy of the pair loop for each viscosity and kernel, the forms' or not */
+#define FLUID_LOOPS(FORMS)                                                                                        \
+    if (w->kernel == SPH_KERNEL_WENDLAND) {                                                                       \
+        switch (w->viscosity) {                                                                                   \
+        case SPH_VISCOSITY_EDDY: FLUID_LOOP(SPH_VISCOSITY_EDDY, SPH_KERNEL_WENDLAND, FORMS) break;                 \
+        case SPH_VISCOSITY_ARTIFICIAL: FLUID_LOOP(SPH_VISCOSITY_ARTIFICIAL, SPH_KERNEL_WENDLAND, FORMS) break;     \
+        case SPH_VISCOSITY_LAMINAR_SPS: FLUID_LOOP(SPH_VISCOSITY_LAMINAR_SPS, SPH_KERNEL_WENDLAND, FORMS) break;   \
+        default: FLUID_LOOP(SPH_VISCOSITY_LAMINAR, SPH_KERNEL_WENDLAND, FORMS) break;                              \
+        }                                                                                                         \
+    } else {                                                                                                      \
+        switch (w->viscosity) {                                                                                   \
+        case SPH_VISCOSITY_EDDY: FLUID_LOOP(SPH_VISCOSITY_EDDY, SPH_KERNEL_CUBIC, FORMS) break;                    \
+        case SPH_VISCOSITY_ARTIFICIAL: FLUID_LOOP(SPH_VISCOSITY_ARTIFICIAL, SPH_KERNEL_CUBIC, FORMS) break;        \
+        case SPH_VISCOSITY_LAMINAR_SPS: FLUID_LOOP(SPH_VISCOSITY_LAMINAR_SPS, SPH_KERNEL_CUBIC, FORMS) break;      \
+        default: FLUID_LOOP(SPH_VISCOSITY_LAMINAR, SPH_KERNEL_CUBIC, FORMS) break;                                 \
+        }                                                                                                         \
+    }
 /* the momentum and continuity pairs of one viscosity and kernel */
-#define FLUID_LOOP(MODEL, KERN)                                                                                   \
-    ROW_LOOP(fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, KERN, diff, hgx, hgy, mass, &visc_max, &pairs))
+#define FLUID_LOOP(MODEL, KERN, FORMS)                                                                            \
+    ROW_LOOP(fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, KERN, FORMS, diff, hgx, hgy, mass, &visc_max, &pairs))
 
 /* SPS on the fast path: the velocity gradients by strain_pairs_half, then
  * each fluid entry's tau (sps_tau, as sps_stress) into the packed columns,
@@ -632,11 +689,10 @@ static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
 
 void sph_fluid_rates(sph_world *w)
 {
-    /* DualSPHysics' pair forms are not on the fast path yet; nor is SPS with
-     * periodic images (the fast loop's strain sums of an image are partial) */
+    /* SPS with periodic images is not on the fast path (the fast loop's strain sums of an image are partial) */
     const int forms = w->momentum_form != SPH_MOMENTUM_RHO2 || w->continuity_form != SPH_CONTINUITY_MASS || w->tensile;
     const int sps_images = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS && w->n_images > 0;
-    if (w->reference_loops || w->n_fluid == 0 || forms || sps_images) {
+    if (w->reference_loops || w->n_fluid == 0 || sps_images) {
         fluid_rates_reference(w);
         return;
     }
@@ -660,21 +716,10 @@ void sph_fluid_rates(sph_world *w)
     /* the eddy viscosity of SPS bounds dt too */
     double visc_max = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS ? sps_stress_packed(w, &k) : 0.0;
     long pairs = 0;
-    if (w->kernel == SPH_KERNEL_WENDLAND) {
-        switch (w->viscosity) {
-        case SPH_VISCOSITY_EDDY: FLUID_LOOP(SPH_VISCOSITY_EDDY, SPH_KERNEL_WENDLAND) break;
-        case SPH_VISCOSITY_ARTIFICIAL: FLUID_LOOP(SPH_VISCOSITY_ARTIFICIAL, SPH_KERNEL_WENDLAND) break;
-        case SPH_VISCOSITY_LAMINAR_SPS: FLUID_LOOP(SPH_VISCOSITY_LAMINAR_SPS, SPH_KERNEL_WENDLAND) break;
-        default: FLUID_LOOP(SPH_VISCOSITY_LAMINAR, SPH_KERNEL_WENDLAND) break;
-        }
-    } else {
-        switch (w->viscosity) {
-        case SPH_VISCOSITY_EDDY: FLUID_LOOP(SPH_VISCOSITY_EDDY, SPH_KERNEL_CUBIC) break;
-        case SPH_VISCOSITY_ARTIFICIAL: FLUID_LOOP(SPH_VISCOSITY_ARTIFICIAL, SPH_KERNEL_CUBIC) break;
-        case SPH_VISCOSITY_LAMINAR_SPS: FLUID_LOOP(SPH_VISCOSITY_LAMINAR_SPS, SPH_KERNEL_CUBIC) break;
-        default: FLUID_LOOP(SPH_VISCOSITY_LAMINAR, SPH_KERNEL_CUBIC) break;
-        }
-    }
+    if (forms)
+        FLUID_LOOPS(1)
+    else
+        FLUID_LOOPS(0)
     /* back to particle order */
     double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho, *dd = w->rates.diff_diag;
     const int *idx = g->index;

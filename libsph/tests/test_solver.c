@@ -615,11 +615,14 @@ void test_laminar_shear_decay(void)
 
 /* The vectorised fluid loop agrees with the reference loop (pair.h) to
  * rounding, and finds the same pairs, for every viscosity, laminar + SPS
- * included (its strain-rate pass and tau terms): on a disturbed flow, and on a
+ * included (its strain-rate pass and tau terms), and for DualSPHysics' pair
+ * forms one at a time and all together (densities disturbed by 1 %, so that
+ * the tensile term sees pressures of both signs): on a disturbed flow, and on a
  * lattice shaken by up to 0.45 d0 each way beside dynamic wall particles (the
  * trimmed rows, the masked wall entries). */
 void test_fast_loop_matches_reference(void)
 {
+    for (int forms = 0; forms < 5; forms++)
     for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++)
     for (int layout = 0; layout < 2; layout++)
         for (int visc = 0; visc <= SPH_VISCOSITY_LAMINAR_SPS; visc++) {
@@ -628,6 +631,12 @@ void test_fast_loop_matches_reference(void)
             test_tank_init(&t, 30, 15, d0);
             t.def.viscosity = (sph_viscosity)visc;
             t.def.kernel = (sph_kernel)kern;
+            /* 1 rho-product, 2 density-ratio, 3 tensile, 4 all three */
+            if (forms == 1 || forms == 4) t.def.momentum_form = SPH_MOMENTUM_RHO_PRODUCT;
+            if (forms == 2 || forms == 4) t.def.continuity_form = SPH_CONTINUITY_DENSITY_RATIO;
+            if (forms >= 3) t.def.tensile = 1;
+            if (forms)
+                for (int i = 0; i < t.def.n_particles; i++) t.rho[i] = 1000.0 * (1.0 + 0.01 * sin(2.3 * i));
             if (layout) t.def.wall_method = "dynamic";
             double *vel = calloc(2 * (size_t)t.def.n_particles, sizeof(double));
             for (int i = 0; i < t.def.n_particles; i++) {
@@ -654,12 +663,12 @@ void test_fast_loop_matches_reference(void)
                     dmax = fmax(dmax, fabs(ref->rates.drho[i]));
                     dd = fmax(dd, fabs(fast->rates.drho[i] - ref->rates.drho[i]));
                 }
-                MEASURED("kernel %s, layout %d, viscosity %d: fast vs reference loop: acceleration %.2g, density rate "
-                         "%.2g (relative to the largest), %.0f pairs",
-                         sph_kernel_name(kern), layout, visc, da / amax, dd / dmax, ref->fluid_pairs);
+                MEASURED("forms %d, kernel %s, layout %d, viscosity %d: fast vs reference loop: acceleration %.2g, "
+                         "density rate %.2g (relative to the largest), %.0f pairs",
+                         forms, sph_kernel_name(kern), layout, visc, da / amax, dd / dmax, ref->fluid_pairs);
                 CHECK(da <= 1e-12 * amax && dd <= 1e-12 * dmax,
-                      "kernel %d, layout %d, viscosity %d: fast loop differs by %.3g / %.3g", kern, layout, visc,
-                      da / amax, dd / dmax);
+                      "forms %d, kernel %d, layout %d, viscosity %d: fast loop differs by %.3g / %.3g", forms, kern,
+                      layout, visc, da / amax, dd / dmax);
                 CHECK(fast->fluid_pairs == ref->fluid_pairs && fast->fluid_pairs > 0, "layout %d: pairs %g vs %g",
                       layout, fast->fluid_pairs, ref->fluid_pairs);
                 CHECK(fabs(fast->rates.visc_max - ref->rates.visc_max) <= 1e-12 * ref->rates.visc_max,
