@@ -25,11 +25,18 @@ $(REPORT_STAMP): pyproject.toml | $(PY_STAMP)
 	$(VPY) -m pip install --quiet --no-build-isolation -e ".[test,report]"
 	touch $@
 
+# one shell, so that the time of the whole job (the runs and the reports, not the
+# build) is printed at its end, each part's on its own line
+REPORT_RUN = OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments
+
 report: setup $(REPORT_STAMP)
-	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments martin_moyce --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
-	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments artefacts --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
-	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments calibration --grid report --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
-	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments suite --grid report --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS)
+	@set -e; t0=$$(date +%s); \
+	for part in martin_moyce artefacts "calibration --grid report" "suite --grid report"; do \
+	  t=$$(date +%s); echo "== make report: $$part"; \
+	  $(REPORT_RUN) $$part --jobs $(REPORT_JOBS) --threads $(REPORT_THREADS); \
+	  echo "== make report: $$part took $$(( $$(date +%s) - t )) s"; \
+	done; \
+	echo "== make report: all parts took $$(( $$(date +%s) - t0 )) s ($(REPORT_JOBS) runs at a time, $(REPORT_THREADS) thread(s) each)"
 
 # Figs. 8-10 on the full grid (np to 40,000 in the calibration, 80,000 in Fig. 8: about a
 # day of one core); the runs of the smaller grid are in the same store and are not redone.
