@@ -42,10 +42,27 @@ def fluid_count(nx: int) -> int:
     return nx * N2 * nx
 
 
-# The fluid models of the whole-step benchmarks: the library's defaults, and
+# The fluid models of the whole-step benchmarks: the library's defaults;
 # Table 2's for the particle walls, as reports/martin_moyce runs them
-# (experiments/martin_moyce.py SPHYSICS: laminar + SPS, Shepard every 30 steps).
-FLUIDS = {"default": {}, "table2": {"viscosity": "laminar-sps", "shepard_every": 30, "diffusion": 0.0}}
+# (experiments/martin_moyce.py SPHYSICS: laminar + SPS, Shepard every 30 steps);
+# and the peers' as-dualsphysics variant (experiments/peers/libsph_side.py, with
+# case sphysics' artificial alpha 0.1): DualSPHysics' pair forms and step.
+FLUIDS = {
+    "default": {},
+    "table2": {"viscosity": "laminar-sps", "shepard_every": 30, "diffusion": 0.0},
+    "dualsphysics": {"viscosity": "artificial", "artificial_alpha": 0.1, "eos": "tait", "tait_gamma": 7.0,
+                     "integrator": "symplectic", "shepard_every": 0, "diffusion": 0.0,
+                     "momentum_form": "rho-product", "continuity_form": "density-ratio", "tensile": True,
+                     "dt_rule": "dualsphysics"},
+}
+# the walls each fluid is run with: DualSPHysics has the dynamic and mDBC walls only
+FLUID_WALLS = {"table2": None, "dualsphysics": ("dynamic", "mdbc")}
+
+
+def fluid_walls(fluid: str) -> list[str]:
+    """The wall methods the benchmarks run `fluid` with (every method: None)."""
+    only = FLUID_WALLS.get(fluid)
+    return [w for w in METHODS if only is None or w in only]
 
 
 def column(nx: int, wall: str, fluid: str = "default") -> sphwall.Case:

@@ -236,25 +236,37 @@ def steps_section(bench: Bench, methods: list[str]) -> str:
     ]) + "\n"
 
 
-def table2_section(bench: Bench, methods: list[str]) -> str:
-    """test_steps_table2: each wall with Table 2's fluid, one thread, and its stages."""
-    if not bench.group("steps-table2"):
+FLUID_SECTIONS = {
+    "table2": ("Whole steps with Table 2's fluid, each wall method",
+               "Laminar + SPS viscosity, the Shepard filter every 30 steps, no density diffusion, Verlet, one "
+               "thread: the fluid reports/martin_moyce runs the particle walls with (issue 17's target: 5 M "
+               "particle-steps/s)."),
+    "dualsphysics": ("Whole steps with DualSPHysics' fluid, its walls",
+                     "The peers' as-dualsphysics variant (experiments/peers/libsph_side.py): Tait, symplectic, "
+                     "artificial viscosity 0.1, DualSPHysics' pair forms (rho-product, density-ratio, tensile) "
+                     "and time-step rule, no Shepard filter, no density diffusion, one thread."),
+}
+
+
+def fluid_section(bench: Bench, methods: list[str], fluid: str) -> str:
+    """test_steps_fluid: each wall with one of the other fluids, one thread, and its stages."""
+    group = f"steps-{fluid}"
+    if not bench.group(group):
         return ""
     rows = []
     for w in methods:
-        b = bench.one("steps-table2", wall=w)
+        b = bench.one(group, wall=w)
         if not b:
             continue
         e = b["extra_info"]
         per = e["stage_s_per_particle_step"]
         rows.append([w, mega(rate(b)), mega(rate(b, "min")), fmt(ns_pps(b))]
                     + [fmt(1e9 * per.get(s, 0.0)) for s in STAGE_COLOURS] + [fmt(e["load"]["other_cores"], 2)])
+    title, text = FLUID_SECTIONS[fluid]
     return "\n".join([
-        "## Whole steps with Table 2's fluid, each wall method",
+        f"## {title}",
         "",
-        "Laminar + SPS viscosity, the Shepard filter every 30 steps, no density diffusion, Verlet, one thread: "
-        "the fluid reports/martin_moyce runs the particle walls with (issue 17's target: 5 M particle-steps/s). "
-        "Stages in ns per fluid particle-step (the library's profile of the timed rounds).",
+        text + " Stages in ns per fluid particle-step (the library's profile of the timed rounds).",
         "",
         table(["wall", "M particle-steps/s (median)", "best round", "ns per particle-step"] + list(STAGE_COLOURS)
               + ["other cores busy"], rows),
@@ -684,15 +696,20 @@ def roofline_section(bench: Bench) -> str:
 
 def baseline_section(bench: Bench, methods: list[str]) -> str:
     rows = []
-    for w in methods:
-        for t in (1, 2):
-            b = bench.one("baseline", wall=w, threads=t)
-            if not b:
-                continue
-            e = b["extra_info"]
-            pps = e["steps_per_round"] * e["fluid"]
-            rows.append([w, t, mega(pps / e["baseline_median"]), mega(pps / e["this_median"]),
-                         f"**{e['speedup']:.2f}**", f"{e['speedup_best']:.2f}", fmt(e["load"]["other_cores"], 2)])
+    for fluid in ("default", *FLUID_SECTIONS):
+        for w in methods:
+            for t in (1, 2):
+                # runs made before the fluids were benchmarked have no fluid_model: the defaults'
+                b = next((b for b in bench.group("baseline") if b["extra_info"]["wall"] == w
+                          and b["extra_info"]["threads"] == t
+                          and b["extra_info"].get("fluid_model", "default") == fluid), None)
+                if not b:
+                    continue
+                e = b["extra_info"]
+                pps = e["steps_per_round"] * e["fluid"]
+                rows.append([fluid, w, t, mega(pps / e["baseline_median"]), mega(pps / e["this_median"]),
+                             f"**{e['speedup']:.2f}**", f"{e['speedup_best']:.2f}",
+                             fmt(e["load"]["other_cores"], 2)])
     if not rows:
         return ("## Against a baseline\n\nNot run this time: `make bench BASELINE=<git ref>` builds the ref in a "
                 "temporary git worktree and runs the whole-step benchmark with it and with this tree in "
@@ -707,7 +724,7 @@ def baseline_section(bench: Bench, methods: list[str]) -> str:
         "build, stepping the same warmed column in alternating rounds. Speed-up = median round of the "
         "baseline / median round of this tree (and the same for the best rounds). M particle-steps/s:",
         "",
-        table(["wall", "threads", "baseline", "this tree", "speed-up", "speed-up (best rounds)",
+        table(["fluid", "wall", "threads", "baseline", "this tree", "speed-up", "speed-up (best rounds)",
                "other cores busy"], rows),
     ]) + "\n"
 
@@ -910,7 +927,7 @@ def main(argv: list[str]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     bench = Bench(src)
     methods = methods_of(bench)
-    text = (header(bench) + targets_section(bench) + steps_section(bench, methods) + table2_section(bench, methods)
+    text = (header(bench) + targets_section(bench) + steps_section(bench, methods) + "".join(fluid_section(bench, methods, f) for f in FLUID_SECTIONS)
             + profile_section(bench, methods)
             + walls_section(bench, methods) + efficiency_section(bench, methods) + scaling_section(bench, methods)
             + memory_section(bench, methods) + roofline_section(bench) + baseline_section(bench, methods)

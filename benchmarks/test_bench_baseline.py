@@ -63,13 +63,19 @@ def baseline_dir(request):
     return Path(d)
 
 
+# every wall on 1 and 2 threads with the defaults' fluid; the other fluids of
+# speed.FLUIDS (Table 2's, DualSPHysics') on one thread, with their walls
+CONFIGS = [(w, t, "default") for w in speed.METHODS for t in speed.THREADS] + [
+    (w, 1, f) for f in ("table2", "dualsphysics") for w in speed.fluid_walls(f)]
+
+
 @pytest.mark.benchmark(timer=CLOCK)
-@pytest.mark.parametrize("threads", speed.THREADS)
-@pytest.mark.parametrize("wall", speed.METHODS)
-def test_baseline(benchmark, load, baseline_dir, request, wall, threads):
+@pytest.mark.parametrize("wall,threads,fluid", CONFIGS)
+def test_baseline(benchmark, load, baseline_dir, request, wall, threads, fluid):
     ref, this = Worker(baseline_dir), Worker(speed.ROOT)
     try:
-        setup = dict(wall=wall, nx=speed.NX_MAIN, n2=speed.N2, threads=threads, warm_t=speed.WARM_T)
+        setup = dict(wall=wall, nx=speed.NX_MAIN, n2=speed.N2, threads=threads, warm_t=speed.WARM_T,
+                     solver=speed.FLUIDS[fluid])
         ref_info, this_info = ref.ask(**setup), this.ask(**setup)
         for w in (ref, this):  # one untimed round each
             w.run(speed.STEPS)
@@ -88,7 +94,7 @@ def test_baseline(benchmark, load, baseline_dir, request, wall, threads):
         this.close()
     m_ref, m_this = statistics.median(ref.seconds), statistics.median(this.seconds)
     benchmark.extra_info.update(
-        wall=wall, threads=threads, fluid=this_info["fluid"], steps_per_round=speed.STEPS,
+        wall=wall, threads=threads, fluid=this_info["fluid"], fluid_model=fluid, steps_per_round=speed.STEPS,
         baseline_ref=request.config.getoption("--baseline-ref"), baseline_module=ref_info["module"],
         this_module=this_info["module"], baseline_seconds=ref.seconds, this_seconds=this.seconds,
         baseline_median=m_ref, this_median=m_this, speedup=m_ref / m_this,

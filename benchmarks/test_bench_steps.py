@@ -1,8 +1,8 @@
 """Whole steps of the Martin & Moyce column (n2 = 2, np = 10,082) with each
 wall method on 1 and 2 threads, after a warm-up of the collapse. Each round
 is STEPS steps in one C call (Simulation.advance); the library's profile of
-the timed rounds goes to extra_info, per fluid particle-step. test_steps_table2:
-the same with Table 2's fluid (speed.FLUIDS), one thread."""
+the timed rounds goes to extra_info, per fluid particle-step. test_steps_fluid:
+the same with Table 2's fluid and DualSPHysics' (speed.FLUIDS), one thread."""
 import os
 import re
 import subprocess
@@ -38,11 +38,12 @@ def test_steps(benchmark, load, wall, threads):
     _steps(benchmark, load, wall, threads, "default")
 
 
-@pytest.mark.parametrize("wall", speed.METHODS)
-def test_steps_table2(benchmark, load, wall):
-    """Table 2's fluid (laminar + SPS, Shepard every 30 steps), Verlet, one thread:
-    the configuration reports/martin_moyce runs the particle walls with."""
-    _steps(benchmark, load, wall, 1, "table2")
+@pytest.mark.parametrize("wall,fluid", [(w, f) for f in ("table2", "dualsphysics") for w in speed.fluid_walls(f)])
+def test_steps_fluid(benchmark, load, wall, fluid):
+    """The other fluids of speed.FLUIDS, one thread: Table 2's (laminar + SPS, Shepard
+    every 30 steps, Verlet), the configuration reports/martin_moyce runs the particle
+    walls with; DualSPHysics' (its pair forms and step), the peers' as-dualsphysics."""
+    _steps(benchmark, load, wall, 1, fluid)
 
 
 _C = re.compile(r"(\d+) steps in ([0-9.]+) s, ([0-9.e+]+) particle-steps/s, ([0-9.e+]+) pairs/s")

@@ -1,7 +1,8 @@
 """A whole-step benchmark worker, for comparing two builds in one run
 (test_bench_baseline): started with PYTHONPATH=<checkout>/bindings, it
 imports that checkout's sphwall and answers JSON lines on stdin:
-    {"wall": ..., "nx": ..., "n2": ..., "threads": ..., "warm_t": ...}  -> builds and warms a world
+    {"wall": ..., "nx": ..., "n2": ..., "threads": ..., "warm_t": ..., "solver": {...}}
+                                                                     -> builds and warms a world
     {"steps": N}                                                     -> steps, answers the seconds
 Only the public API is used, with fallbacks for older checkouts."""
 import json
@@ -14,7 +15,7 @@ WIDTH = 0.05715
 
 
 def build(req):
-    case = sphwall.martin_moyce(n2=req["n2"], d0=WIDTH / req["nx"], wall=req["wall"])
+    case = sphwall.martin_moyce(n2=req["n2"], d0=WIDTH / req["nx"], wall=req["wall"], **req.get("solver", {}))
     warm = sphwall.Simulation(case, n_threads=1)
     warm.advance(req["warm_t"])
     sim = sphwall.Simulation(case, n_threads=req["threads"])
