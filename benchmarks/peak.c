@@ -96,7 +96,10 @@ static double ghz_now(long n)
     return t;
 
 __attribute__((noinline)) static double peak_v4(long n) { PEAK_BODY(v4d) }
+#if defined(__AVX512F__)
+/* 8 lanes fit a register only with AVX-512: on AVX2 the "x" constraint cannot hold them */
 __attribute__((noinline)) static double peak_v8(long n) { PEAK_BODY(v8d) }
+#endif
 __attribute__((noinline)) static double peak_scalar(long n)
 {
     double m0 = 1.0, m1 = 1.001, m2 = 1.002, m3 = 1.003, m4 = 1.004, m5 = 1.005, m6 = 1.006, m7 = 1.007;
@@ -302,7 +305,9 @@ int main(int argc, char **argv)
     } peaks[] = {
         {"scalar_mul_add", peak_scalar, 16.0},
         {"avx256_mul_add", peak_v4, 64.0},
+#if defined(__AVX512F__)
         {"avx512_mul_add", peak_v8, 128.0},
+#endif
 #if defined(__FMA__)
         {"avx256_fma", peak_fma4, 128.0},
 #endif

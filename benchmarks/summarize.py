@@ -566,8 +566,9 @@ def roofline_section(bench: Bench) -> str:
         ["scalar mul+add", f"{p['scalar_mul_add']['gflops_1']:.1f} GFLOP/s", "8 mul and 8 add chains"],
         ["256-bit mul+add (what the fluid loop is compiled to)", f"**{r['peak_v']:.1f} GFLOP/s**",
          f"{p['avx256_mul_add']['flops_per_cycle']:.1f} flops per clock"],
-        ["512-bit mul+add", f"{p['avx512_mul_add']['gflops_1']:.1f} GFLOP/s", ""],
     ]
+    if "avx512_mul_add" in p:  # AVX-512 builds only (peak.c)
+        mrows.append(["512-bit mul+add", f"{p['avx512_mul_add']['gflops_1']:.1f} GFLOP/s", ""])
     if "avx256_fma" in p:
         mrows.append(["256-bit FMA (not used: -std=c11 does not contract)",
                       f"{p['avx256_fma']['gflops_1']:.1f} GFLOP/s", ""])
