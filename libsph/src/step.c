@@ -170,28 +170,42 @@ const char *sph_dt_rule_doc(int rule) { return sph_dt_rule_name(rule) ? dt_rule_
  * closer than 2h of a fluid particle with any particle (SPHysics
  * celij_BC_Dalrymple_2D.f and celij_BC_Monaghan_2D.f; DualSPHysics' ViscDtMax,
  * JSphCpu::InteractionForcesFluid and InteractionForcesBound), and the
- * fluid's largest density. */
+ * fluid's largest density. Each fluid particle's block, row by row, on the
+ * packed copy of this evaluation (sph_pack: its rows are the cell list's, each
+ * followed by far-away padding), SPH_VEC lanes at a time rounded up to whole
+ * vectors: the lanes past a row's block are beyond 2h (a whole cell past it) or
+ * padding. A maximum is exact in any order, so the lanes change no bit. */
 static double pair_rate_max(const sph_world *w, double *rho_max_out)
 {
-    const int nf = w->n_fluid;
-    const double h = w->h, eta2 = 0.01 * h * h;
+    const int nf = w->n_fluid, pad = SPH_ROW_PAD;
+    const double h = w->h, eta2 = 0.01 * h * h, h2x4 = 4.0 * h * h;
     const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
+    const sph_packed *pk = &w->packed;
+    const double *restrict px = pk->x, *restrict py = pk->y, *restrict pvx = pk->vx, *restrict pvy = pk->vy;
     const sph_grid *grid = &w->grid;
     double rate = 0.0, rho_max = 0.0;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : rate, rho_max)
     for (int i = 0; i < nf; i++) {
         if (w->rho[i] > rho_max) rho_max = w->rho[i];
+        const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i];
+        double lane[SPH_VEC] = {0};
         const cell_block b = block_of(grid, i);
         for (int yy = b.y0; yy <= b.y1; yy++) {
-            const int kb = grid->cell_start[yy * b.ncx + b.x0], ke = grid->cell_start[yy * b.ncx + b.x1 + 1];
-            for (int kk = kb; kk < ke; kk++) {
-                const int j = grid->index[kk];
-                const double dx = x[i] - x[j], dy = y[i] - y[j], r2 = dx * dx + dy * dy;
-                if (!(r2 < 4.0 * h * h && r2 > 1e-18)) continue;
-                const double q = (dx * (vx[i] - vx[j]) + dy * (vy[i] - vy[j])) / (r2 + eta2);
-                if (q > rate) rate = q;
+            const int off = yy * pad;
+            const int kb = grid->cell_start[yy * b.ncx + b.x0] + off, ke = grid->cell_start[yy * b.ncx + b.x1 + 1] + off;
+            for (int kv = kb; kv < ke; kv += SPH_VEC) {
+#pragma omp simd
+                for (int l = 0; l < SPH_VEC; l++) {
+                    const int kk = kv + l;
+                    const double dx = xi - px[kk], dy = yi - py[kk], r2 = dx * dx + dy * dy;
+                    const double q = (dx * (vxi - pvx[kk]) + dy * (vyi - pvy[kk])) / (r2 + eta2);
+                    const int in = (r2 < h2x4) & (r2 > 1e-18);
+                    lane[l] = in & (q > lane[l]) ? q : lane[l];
+                }
             }
         }
+        for (int l = 0; l < SPH_VEC; l++)
+            if (lane[l] > rate) rate = lane[l];
     }
     *rho_max_out = rho_max;
     return rate;
