@@ -419,7 +419,7 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
                     const double f = w_dp * lane_f(kern, q), f2 = f * f;
                     const double tens = f2 * f2 * (ri_t + (prj > 0.0 ? 0.01 : -0.2) * prj);
                     pt = rho_product ? prod : pt;
-                    pt += tensile ? tens : 0.0;
+                    pt += tensile & in ? tens : 0.0; /* a masked lane's q = 1/h: its f^4 may overflow */
                 }
                 double radial = -pt * mF, along = 0.0, nu = 0.0;
                 if (model == SPH_VISCOSITY_EDDY) {
