@@ -614,21 +614,18 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
         }                                                                                                   \
     }
 /* one copy of the pair loop for each viscosity and kernel, the forms' or not */
+#define FLUID_SWITCH(KERN, FORMS)                                                                                 \
+    switch (w->viscosity) {                                                                                       \
+    case SPH_VISCOSITY_EDDY: FLUID_LOOP(SPH_VISCOSITY_EDDY, KERN, FORMS) break;                                   \
+    case SPH_VISCOSITY_ARTIFICIAL: FLUID_LOOP(SPH_VISCOSITY_ARTIFICIAL, KERN, FORMS) break;                       \
+    case SPH_VISCOSITY_LAMINAR_SPS: FLUID_LOOP(SPH_VISCOSITY_LAMINAR_SPS, KERN, FORMS) break;                     \
+    default: FLUID_LOOP(SPH_VISCOSITY_LAMINAR, KERN, FORMS) break;                                                \
+    }
 #define FLUID_LOOPS(FORMS)                                                                                        \
     if (w->kernel == SPH_KERNEL_WENDLAND) {                                                                       \
-        switch (w->viscosity) {                                                                                   \
-        case SPH_VISCOSITY_EDDY: FLUID_LOOP(SPH_VISCOSITY_EDDY, SPH_KERNEL_WENDLAND, FORMS) break;                 \
-        case SPH_VISCOSITY_ARTIFICIAL: FLUID_LOOP(SPH_VISCOSITY_ARTIFICIAL, SPH_KERNEL_WENDLAND, FORMS) break;     \
-        case SPH_VISCOSITY_LAMINAR_SPS: FLUID_LOOP(SPH_VISCOSITY_LAMINAR_SPS, SPH_KERNEL_WENDLAND, FORMS) break;   \
-        default: FLUID_LOOP(SPH_VISCOSITY_LAMINAR, SPH_KERNEL_WENDLAND, FORMS) break;                              \
-        }                                                                                                         \
+        FLUID_SWITCH(SPH_KERNEL_WENDLAND, FORMS)                                                                  \
     } else {                                                                                                      \
-        switch (w->viscosity) {                                                                                   \
-        case SPH_VISCOSITY_EDDY: FLUID_LOOP(SPH_VISCOSITY_EDDY, SPH_KERNEL_CUBIC, FORMS) break;                    \
-        case SPH_VISCOSITY_ARTIFICIAL: FLUID_LOOP(SPH_VISCOSITY_ARTIFICIAL, SPH_KERNEL_CUBIC, FORMS) break;        \
-        case SPH_VISCOSITY_LAMINAR_SPS: FLUID_LOOP(SPH_VISCOSITY_LAMINAR_SPS, SPH_KERNEL_CUBIC, FORMS) break;      \
-        default: FLUID_LOOP(SPH_VISCOSITY_LAMINAR, SPH_KERNEL_CUBIC, FORMS) break;                                 \
-        }                                                                                                         \
+        FLUID_SWITCH(SPH_KERNEL_CUBIC, FORMS)                                                                     \
     }
 /* the momentum and continuity pairs of one viscosity and kernel */
 #define FLUID_LOOP(MODEL, KERN, FORMS)                                                                            \
