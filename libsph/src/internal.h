@@ -175,6 +175,8 @@ struct sph_wall_method {
      * default: added later, so that the states saved before them still load; 0 = all hashed */
     int n_hashed;
     size_t params_size;
+    /* the dimensions it steps in, bit d for d = 2, 3 (SPH_DIMS_2D, SPH_DIMS_3D); 0 = 2D only */
+    int dims;
     /* Once at creation, the fluid in place and the parameters in
      * w->wall_params: may append wall particles (sph_world_add_particles),
      * set wall_state, and refuse a fluid it cannot hold (sph_fail). */
@@ -201,6 +203,8 @@ struct sph_wall_method {
     double (*energy)(const sph_world *w);
 };
 
+#define SPH_DIMS_2D (1 << 2)
+#define SPH_DIMS_3D (1 << 3)
 const sph_wall_method *sph_find_wall_method(const char *name);
 /* Fills w->wall_params from the defaults and def->wall_params (refusing an
  * unknown name, a repeated one or a value out of range). */
@@ -242,6 +246,53 @@ static inline double sph_loss_depth(const sph_world *w)
 /* Is fluid particle i lost through the walls: behind them by more than sph_loss_depth? */
 int sph_lost_through_walls(const sph_world *w, int i, int *wall, double *dist);
 int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, double *dist);
+/* The same in 3D, the walls rectangles (sph_wall_segment): p = (x, y, z). */
+int sph_point_behind_walls3(const sph_world *w, const double p[3], int *wall, double *dist);
+
+/* A 3D wall's frame (sph_wall_segment): the unit edges e1 = (b - a)/len1, e2 = span/len2 and the
+ * normal; a point's coordinates in it: u along e1 and v along e2 from the corner a, l along the normal. */
+typedef struct sph_rect {
+    double a[3], e1[3], e2[3], n[3];
+    double len1, len2;
+} sph_rect;
+static inline sph_rect sph_rect_of(const sph_wall_segment *s)
+{
+    sph_rect r;
+    double t1[3], l1 = 0.0, l2 = 0.0;
+    for (int d = 0; d < 3; d++) {
+        t1[d] = s->b[d] - s->a[d];
+        l1 += t1[d] * t1[d];
+        l2 += s->span[d] * s->span[d];
+    }
+    r.len1 = sqrt(l1);
+    r.len2 = sqrt(l2);
+    for (int d = 0; d < 3; d++) {
+        r.a[d] = s->a[d];
+        r.e1[d] = t1[d] / r.len1;
+        r.e2[d] = s->span[d] / r.len2;
+        r.n[d] = s->normal[d];
+    }
+    return r;
+}
+static inline void sph_rect_coords(const sph_rect *r, const double p[3], double *u, double *v, double *l)
+{
+    const double dx = p[0] - r->a[0], dy = p[1] - r->a[1], dz = p[2] - r->a[2];
+    *u = dx * r->e1[0] + dy * r->e1[1] + dz * r->e1[2];
+    *v = dx * r->e2[0] + dy * r->e2[1] + dz * r->e2[2];
+    *l = dx * r->n[0] + dy * r->n[1] + dz * r->n[2];
+}
+/* ", z" of particle i for a message's coordinates in 3D, "" in 2D */
+typedef struct sph_ztext {
+    char s[40];
+} sph_ztext;
+sph_ztext sph_z_text(const sph_world *w, int i);
+/* A particle's position as a 3-vector (z = 0 in 2D). */
+static inline void sph_pos3(const sph_world *w, int i, double p[3])
+{
+    p[0] = w->pos[0][i];
+    p[1] = w->pos[1][i];
+    p[2] = w->dim == 3 ? w->pos[2][i] : 0.0;
+}
 
 /* periodic.c */
 /* Checks the def's periodic fields against the walls and the fluid (after the walls and the
@@ -261,7 +312,7 @@ static inline int sph_entry_count(const sph_world *w) { return w->n + w->n_image
 /* wall_particles.c: the wall particles of the particle methods. */
 typedef struct sph_wall_particles {
     int count;
-    double *normal[2]; /* unit normal into the fluid, of the wall each particle belongs to */
+    double *normal[3]; /* unit normal into the fluid, of the wall each particle belongs to ([2]: 3D only) */
     int *wall;         /* that wall's index */
 } sph_wall_particles;
 /* Appends particles along every wall: `layers` rows, row k at

@@ -34,6 +34,54 @@ static inline cell_block block_at(const sph_grid *g, double x, double y)
     return block_around(g, sph_grid_coord(g, 0, x), sph_grid_coord(g, 1, y));
 }
 
+/* 3D: the cells around particle i, SPH_CELL_SPLIT cells either side along x and SPH_ROW_SPLIT
+ * rows either side along y and z. Cell c = (z ncy + y) ncx + x (grid.c, sph_grid_build), so each
+ * (y, z) row of the block is the contiguous run of the sorted index from cell x0 to x1:
+ * for (z = z0..z1) for (y = y0..y1) the entries cell_start[row + x0] .. cell_start[row + x1 + 1] - 1,
+ * row = (z ncy + y) ncx (block3_run). */
+typedef struct cell_block3 {
+    int x0, x1, y0, y1, z0, z1, ncx, ncy;
+} cell_block3;
+
+static inline cell_block3 block_around3(const sph_grid *g, int cx, int cy, int cz)
+{
+    const int ncx = g->ncell[0], ncy = g->ncell[1], ncz = g->ncell[2];
+    const int s = SPH_CELL_SPLIT, r = SPH_ROW_SPLIT;
+    cell_block3 b = {cx > s ? cx - s : 0,        cx < ncx - 1 - s ? cx + s : ncx - 1,
+                     cy > r ? cy - r : 0,        cy < ncy - 1 - r ? cy + r : ncy - 1,
+                     cz > r ? cz - r : 0,        cz < ncz - 1 - r ? cz + r : ncz - 1,
+                     ncx,                        ncy};
+    return b;
+}
+
+static inline cell_block3 block_of3(const sph_grid *g, int i)
+{
+    const int c = g->cell_of[i], ncx = g->ncell[0], ncy = g->ncell[1];
+    return block_around3(g, c % ncx, (c / ncx) % ncy, c / (ncx * ncy));
+}
+
+/* the block around any point p (a ghost node, say), its cell clamped into the grid */
+static inline cell_block3 block_at3(const sph_grid *g, const double p[3])
+{
+    return block_around3(g, sph_grid_coord(g, 0, p[0]), sph_grid_coord(g, 1, p[1]), sph_grid_coord(g, 2, p[2]));
+}
+
+/* the entries [*kb, *ke) of row (y, z) of block b */
+static inline void block3_run(const sph_grid *g, const cell_block3 *b, int y, int z, int *kb, int *ke)
+{
+    const int row = (z * b->ncy + y) * b->ncx;
+    *kb = g->cell_start[row + b->x0];
+    *ke = g->cell_start[row + b->x1 + 1];
+}
+
+/* for (kk ...) over every entry of the 3D block b, row by row */
+#define SPH_FOR_BLOCK3(g, b, kk)                                                                              \
+    for (int zz_ = (b).z0; zz_ <= (b).z1; zz_++)                                                               \
+        for (int yy_ = (b).y0; yy_ <= (b).y1; yy_++)                                                           \
+            for (int kk = (g)->cell_start[(zz_ * (b).ncy + yy_) * (b).ncx + (b).x0],                           \
+                     ke_ = (g)->cell_start[(zz_ * (b).ncy + yy_) * (b).ncx + (b).x1 + 1];                      \
+                 kk < ke_; kk++)
+
 /* Constants of the pair terms, resolved once per rate evaluation. */
 typedef struct sph_pair_consts {
     double h, h2x4, fr_scale, eps2;
@@ -47,6 +95,7 @@ typedef struct sph_pair_consts {
     sph_continuity_form continuity;
     int tensile;
     double inv_w_dp; /* tensile: 1 / W(dp), dp = h / 1.5 */
+    int dim;
 } sph_pair_consts;
 
 static inline sph_pair_consts sph_pair_setup(const sph_world *w)
@@ -55,7 +104,8 @@ static inline sph_pair_consts sph_pair_setup(const sph_world *w)
     k.h = w->h;
     k.h2x4 = 4.0 * w->h * w->h;
     k.kernel = w->kernel;
-    k.w_scale = sph_kernel_norm(w->kernel, 2, w->h);
+    k.dim = w->dim;
+    k.w_scale = sph_kernel_norm(w->kernel, w->dim, w->h);
     k.fr_scale = k.w_scale / (w->h * w->h); /* (dW/dr)/r = norm/h^2 f'(q)/q */
     k.eps2 = w->visc_eps * w->visc_eps * w->h * w->h;
     k.viscosity = w->viscosity;
@@ -155,6 +205,39 @@ static inline double sph_pair_momentum(const sph_pair_consts *k, double F, doubl
     }
     *ax += radial * dx + along_v * vdx;
     *ay += radial * dy + along_v * vdy;
+    return nu;
+}
+
+/* The 3D form of sph_pair_momentum: the same terms, with z (every one of them is written in
+ * vectors, so only the artificial viscosity's effective viscosity for the time step depends on
+ * the dimension: alpha c h / 10 in 3D against / 8 in 2D, Monaghan 2005, Rep. Prog. Phys. 68, Sec. 4.1). */
+static inline double sph_pair_momentum3(const sph_pair_consts *k, double F, const double dr[3], double r2,
+                                        const double dv[3], double rhoi, double rhoj, double pri, double prj,
+                                        double mj, double acc[3])
+{
+    const double vr = dv[0] * dr[0] + dv[1] * dr[1] + dv[2] * dr[2];
+    const double r2e = r2 + k->eps2;
+    double radial = -sph_pair_pressure(k, r2, rhoi, rhoj, pri, prj) * mj * F;
+    double along_v = 0.0, nu = 0.0;
+    switch (k->viscosity) {
+    case SPH_VISCOSITY_EDDY: {
+        nu = k->eddy * sqrt(dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2]) / sqrt(r2e); /* Eq. 10 */
+        const double nup = nu / (0.5 * (rhoi + rhoj));
+        radial += nup / 3.0 * vr / r2e * mj * F; /* Eq. 8 */
+        along_v = nup * mj * F;
+        break;
+    }
+    case SPH_VISCOSITY_ARTIFICIAL:
+        if (vr < 0.0) radial += k->alpha_ch * vr / r2e / (0.5 * (rhoi + rhoj)) * mj * F;
+        nu = k->alpha_ch / 10.0;
+        break;
+    case SPH_VISCOSITY_LAMINAR:
+    case SPH_VISCOSITY_LAMINAR_SPS:
+        along_v = k->lam4 * r2 * F / ((rhoi + rhoj) * r2e) * mj; /* Lo & Shao (2002) */
+        nu = 0.25 * k->lam4;
+        break;
+    }
+    for (int d = 0; d < 3; d++) acc[d] += radial * dr[d] + along_v * dv[d];
     return nu;
 }
 

@@ -34,6 +34,11 @@ int sph_wall_method_count(void) { return n_methods; }
 const char *sph_wall_method_name(int i) { return i >= 0 && i < n_methods ? methods[i]->name : NULL; }
 
 const char *sph_wall_method_doc(int i) { return i >= 0 && i < n_methods ? methods[i]->doc : NULL; }
+int sph_wall_method_dims(int i)
+{
+    if (!(i >= 0 && i < n_methods)) return 0;
+    return methods[i]->dims ? methods[i]->dims : SPH_DIMS_2D;
+}
 
 int sph_wall_method_param_count(int i) { return i >= 0 && i < n_methods ? methods[i]->n_params : 0; }
 

@@ -10,6 +10,7 @@ void sph_wall_particles_free(sph_wall_particles *wp)
 {
     free(wp->normal[0]);
     free(wp->normal[1]);
+    free(wp->normal[2]);
     free(wp->wall);
     memset(wp, 0, sizeof *wp);
 }

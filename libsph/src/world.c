@@ -188,14 +188,75 @@ static int finite3(const double *v, int dim)
                             def->field);                                                          \
     } while (0)
 
+sph_ztext sph_z_text(const sph_world *w, int i)
+{
+    sph_ztext t = {""};
+    if (w->dim == 3) snprintf(t.s, sizeof t.s, ", %g", w->pos[2][i]);
+    return t;
+}
+
+/* What 3D worlds do not do yet: refused as SPH_ERR_UNSUPPORTED, naming the field. */
+static sph_status refuse_unsupported_3d(sph_world *w, const sph_world_def *def)
+{
+    if (def->dim != 3) return SPH_OK;
+    for (int d = 0; d < 3; d++)
+        if (def->periodic_lo[d] != 0.0 || def->periodic_hi[d] != 0.0)
+            return sph_fail(w, SPH_ERR_UNSUPPORTED, "def.periodic_lo/periodic_hi: periodic sides are 2D only for now");
+    if (def->viscosity == SPH_VISCOSITY_LAMINAR_SPS)
+        return sph_fail(w, SPH_ERR_UNSUPPORTED, "def.viscosity: laminar-sps is 2D only for now (its stress has 3 of 3D's 6 "
+                        "components)");
+    if (def->dt_rule != SPH_DT_LIBSPH)
+        return sph_fail(w, SPH_ERR_UNSUPPORTED, "def.dt_rule: the %s time-step rule is 2D only for now",
+                        sph_dt_rule_name((int)def->dt_rule));
+    const sph_wall_method *m = sph_find_wall_method(def->wall_method);
+    if (!(m->dims & SPH_DIMS_3D)) {
+        char names[256] = "";
+        for (int i = 0; i < sph_wall_method_count(); i++)
+            if (sph_wall_method_dims(i) & SPH_DIMS_3D) {
+                strncat(names, names[0] ? ", " : "", sizeof names - strlen(names) - 1);
+                strncat(names, sph_wall_method_name(i), sizeof names - strlen(names) - 1);
+            }
+        return sph_fail(w, SPH_ERR_UNSUPPORTED, "def.wall_method '%s' is 2D only for now; in 3D: %s", m->name, names);
+    }
+    return SPH_OK;
+}
+
+/* A 3D wall: a rectangle with two perpendicular edges of positive length and a unit normal
+ * perpendicular to both (sph_wall_segment). */
+static sph_status validate_rect(sph_world *w, const sph_wall_segment *s, int k, double d0)
+{
+    if (!finite3(s->span, 3))
+        return sph_fail(w, SPH_ERR_INVALID, "def.walls[%d].span has a value that is not finite", k);
+    const double t[3] = {s->b[0] - s->a[0], s->b[1] - s->a[1], s->b[2] - s->a[2]};
+    const double l1 = sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    const double l2 = sqrt(s->span[0] * s->span[0] + s->span[1] * s->span[1] + s->span[2] * s->span[2]);
+    if (!isfinite(l1) || !isfinite(l2))
+        return sph_fail(w, SPH_ERR_INVALID, "def.walls[%d] is too large: an edge's length overflows", k);
+    if (!(l1 > 1e-12 * d0) || !(l2 > 1e-12 * d0))
+        return sph_fail(w, SPH_ERR_INVALID,
+                        "def.walls[%d] has an edge of zero length (|b - a| = %g m, |span| = %g m): a 3D wall is the "
+                        "rectangle a + s (b - a) + t span", k, l1, l2);
+    const double nn = sqrt(s->normal[0] * s->normal[0] + s->normal[1] * s->normal[1] + s->normal[2] * s->normal[2]);
+    if (fabs(nn - 1.0) > 1e-9)
+        return sph_fail(w, SPH_ERR_INVALID, "def.walls[%d].normal is not a unit vector (length %.12g)", k, nn);
+    const double e12 = t[0] * s->span[0] + t[1] * s->span[1] + t[2] * s->span[2];
+    if (fabs(e12) > 1e-9 * l1 * l2)
+        return sph_fail(w, SPH_ERR_INVALID, "def.walls[%d]: the edges b - a and span are not perpendicular", k);
+    const double n1 = t[0] * s->normal[0] + t[1] * s->normal[1] + t[2] * s->normal[2];
+    const double n2 = s->span[0] * s->normal[0] + s->span[1] * s->normal[1] + s->span[2] * s->normal[2];
+    if (fabs(n1) > 1e-9 * l1 || fabs(n2) > 1e-9 * l2)
+        return sph_fail(w, SPH_ERR_INVALID, "def.walls[%d].normal is not perpendicular to the wall's edges", k);
+    if (!(isfinite(s->roughness) && s->roughness >= 0.0))
+        return sph_fail(w, SPH_ERR_INVALID, "def.walls[%d].roughness must be finite and >= 0, got %g", k,
+                        s->roughness);
+    return SPH_OK;
+}
+
 static sph_status validate_def(sph_world *w, const sph_world_def *def)
 {
     if (def->cookie != SPH_DEF_COOKIE)
         return sph_fail(w, SPH_ERR_INVALID, "def was not initialised with sph_default_world_def()");
-    if (def->dim == 3)
-        return sph_fail(w, SPH_ERR_UNSUPPORTED,
-                        "def.dim = 3: 3D worlds do not step yet (the kernel and wall integrals do 3D)");
-    if (def->dim != 2) return sph_fail(w, SPH_ERR_INVALID, "def.dim must be 2 or 3, got %d", def->dim);
+    if (def->dim != 2 && def->dim != 3) return sph_fail(w, SPH_ERR_INVALID, "def.dim must be 2 or 3, got %d", def->dim);
     const int dim = def->dim;
     NEED_POSITIVE(d0);
     NEED_POSITIVE(h_over_d0);
@@ -271,12 +332,19 @@ static sph_status validate_def(sph_world *w, const sph_world_def *def)
         return sph_fail(w, SPH_ERR_INVALID, "def.wall_method '%s' is not one of: %s",
                         def->wall_method ? def->wall_method : "(null)", names);
     }
+    const sph_status st3 = refuse_unsupported_3d(w, def);
+    if (st3) return st3;
     if (def->n_walls < 0 || (def->n_walls > 0 && !def->walls))
         return sph_fail(w, SPH_ERR_INVALID, "def.walls is NULL but def.n_walls = %d", def->n_walls);
     for (int k = 0; k < def->n_walls; k++) {
         const sph_wall_segment *s = &def->walls[k];
         if (!finite3(s->a, dim) || !finite3(s->b, dim) || !finite3(s->normal, dim) || !finite3(s->velocity, dim))
             return sph_fail(w, SPH_ERR_INVALID, "def.walls[%d] has a value that is not finite", k);
+        if (dim == 3) {
+            const sph_status st = validate_rect(w, s, k, def->d0);
+            if (st) return st;
+            continue;
+        }
         double t[2] = {s->b[0] - s->a[0], s->b[1] - s->a[1]};
         double len = hypot(t[0], t[1]);
         if (!(len > 1e-12 * def->d0))
@@ -359,8 +427,50 @@ int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, do
     return 0;
 }
 
+/* The 3D rule of sph_point_behind_walls: the nearest rectangles decide, the distance to a
+ * rectangle that of its nearest point (the foot of the perpendicular clamped to its edges). */
+int sph_point_behind_walls3(const sph_world *w, const double p[3], int *wall, double *dist)
+{
+    int front_of_all = 1;
+    for (int k = 0; k < w->n_walls && front_of_all; k++) {
+        const sph_wall_segment *s = &w->walls[k];
+        front_of_all = (p[0] - s->a[0]) * s->normal[0] + (p[1] - s->a[1]) * s->normal[1] +
+                           (p[2] - s->a[2]) * s->normal[2] > 0.0;
+    }
+    if (front_of_all) return 0;
+    double best = INFINITY, l_best = 0.0;
+    int behind_all = 0, k_best = -1;
+    for (int k = 0; k < w->n_walls; k++) {
+        const sph_rect r = sph_rect_of(&w->walls[k]);
+        double u, v, l;
+        sph_rect_coords(&r, p, &u, &v, &l);
+        const double tu = u < 0.0 ? -u : (u > r.len1 ? u - r.len1 : 0.0);
+        const double tv = v < 0.0 ? -v : (v > r.len2 ? v - r.len2 : 0.0);
+        const double dd = sqrt(l * l + tu * tu + tv * tv), tol = 1e-12 * (dd + w->h);
+        if (dd < best - tol) {
+            best = dd;
+            behind_all = l <= 0.0;
+            k_best = k;
+            l_best = l;
+        } else if (dd <= best + tol) {
+            behind_all = behind_all && l <= 0.0;
+        }
+    }
+    if (k_best >= 0 && behind_all) {
+        *wall = k_best;
+        *dist = l_best;
+        return 1;
+    }
+    return 0;
+}
+
 int sph_outside_walls(const sph_world *w, int i, int *wall, double *dist)
 {
+    if (w->dim == 3) {
+        double p[3];
+        sph_pos3(w, i, p);
+        return sph_point_behind_walls3(w, p, wall, dist);
+    }
     return sph_point_behind_walls(w, w->pos[0][i], w->pos[1][i], wall, dist);
 }
 
@@ -453,8 +563,8 @@ static sph_status setup(sph_world *w, const sph_world_def *def)
         double l;
         if (sph_outside_walls(w, i, &k, &l))
             return sph_fail(w, SPH_ERR_INVALID,
-                            "def.pos: particle %d at (%g, %g) is outside the walls (behind wall %d by %g m)", i,
-                            w->pos[0][i], w->pos[1][i], k, -l);
+                            "def.pos: particle %d at (%g, %g%s) is outside the walls (behind wall %d by %g m)", i,
+                            w->pos[0][i], w->pos[1][i], sph_z_text(w, i).s, k, -l);
     }
 
     double g = 0.0;
@@ -526,6 +636,11 @@ static sph_status setup(sph_world *w, const sph_world_def *def)
             for (int d = 0; d < dim; d++) {
                 lo[d] = fmin(lo[d], fmin(w->walls[k].a[d], w->walls[k].b[d]));
                 hi[d] = fmax(hi[d], fmax(w->walls[k].a[d], w->walls[k].b[d]));
+                if (dim == 3) { /* the rectangle's other two corners */
+                    const double sp = w->walls[k].span[d];
+                    lo[d] = fmin(lo[d], fmin(w->walls[k].a[d] + sp, w->walls[k].b[d] + sp));
+                    hi[d] = fmax(hi[d], fmax(w->walls[k].a[d] + sp, w->walls[k].b[d] + sp));
+                }
             }
         double size = 0.0;
         for (int d = 0; d < dim; d++) size = fmax(size, hi[d] - lo[d]);
@@ -696,6 +811,7 @@ static uint64_t params_hash(const sph_world *w)
         hsh = hash_bytes(hsh, s->normal, sizeof s->normal);
         hsh = hash_bytes(hsh, s->velocity, sizeof s->velocity);
         hsh = hash_bytes(hsh, &s->roughness, sizeof s->roughness);
+        if (w->dim == 3) hsh = hash_bytes(hsh, s->span, sizeof s->span);
     }
     return hsh;
 }

@@ -28,7 +28,7 @@ typedef enum sph_status {
     SPH_OK = 0,
     SPH_ERR_INVALID = 1,     /* bad input: the message names the field */
     SPH_ERR_NOMEM = 2,       /* an allocation failed */
-    SPH_ERR_UNSUPPORTED = 3, /* valid request that this build cannot do (e.g. stepping 3D) */
+    SPH_ERR_UNSUPPORTED = 3, /* valid request that this build cannot do (e.g. a wall method in 3D that is 2D only) */
     SPH_ERR_BLOWUP = 4,      /* the run blew up: the message names step, time, particle */
     SPH_ERR_STATE = 5        /* the world is in a failed state; its message says why */
 } sph_status;
@@ -124,17 +124,23 @@ typedef enum sph_field {
     SPH_FIELD_COUNT = 14
 } sph_field;
 
-/* A straight wall. 2D uses components [0] and [1]; [2] is for 3D and ignored in 2D. */
+/* A flat wall. 2D: the segment from a to b (components [0] and [1]; [2] and span are ignored).
+ * 3D: the rectangle a + s (b - a) + t span, s and t in [0, 1]: a is a corner, b - a and span
+ * its two edges, perpendicular to each other and to the normal. */
 typedef struct sph_wall_segment {
-    double a[3];        /* first end point [m] */
-    double b[3];        /* second end point [m] */
+    double a[3];        /* first end point (3D: a corner) [m] */
+    double b[3];        /* second end point (3D: the end of the first edge from a) [m] */
     double normal[3];   /* unit normal pointing from the wall into the fluid */
     double velocity[3]; /* wall velocity [m/s]; zero for a still wall */
     double roughness;   /* b in the wall viscosity nu_b = b h^2 |v_ib| / l (Eq. 10, 14); Table 1: 0.01 */
+    double span[3];     /* 3D: the rectangle's second edge vector [m] (last, so that {a, b, normal, velocity,
+                           roughness} initialisers of 2D walls stay valid); ignored in 2D */
 } sph_wall_segment;
 
 typedef struct sph_world_def {
-    int dim;               /* 2 (default). 3 is accepted by the kernel API but worlds do not step in 3D yet */
+    int dim;               /* 2 (default) or 3. 3D worlds take the wall methods whose sph_wall_method_dims
+                              includes 3, and not yet periodic sides, laminar-sps or the sphysics and
+                              dualsphysics time-step rules (refused with SPH_ERR_UNSUPPORTED) */
     double d0;             /* initial particle spacing [m]; required, no default (0) */
     double h_over_d0;      /* h = h_over_d0 * d0; default 1.2 (paper Sec. 1) */
     double rho0;           /* reference density [kg/m^3]; default 1000 */
@@ -195,7 +201,7 @@ typedef struct sph_world_def {
     int n_wall_params;
 
     int n_particles;       /* fluid particles; required > 0 */
-    const double *pos;     /* n_particles * dim, interleaved (x0, y0, x1, y1, ...) [m]; required */
+    const double *pos;     /* n_particles * dim, interleaved (x0, y0, x1, y1, ... or x0, y0, z0, ...) [m]; required */
     const double *vel;     /* same layout [m/s]; NULL = at rest */
     const double *rho;     /* n_particles [kg/m^3]; NULL = rho0 everywhere */
 
@@ -326,6 +332,8 @@ const char *sph_stage_name(sph_stage stage); /* "neighbours", "fluid", ...; NULL
 int sph_wall_method_count(void);
 const char *sph_wall_method_name(int index);  /* NULL when out of range */
 const char *sph_wall_method_doc(int index);   /* one line; NULL when out of range */
+/* The dimensions a wall method steps in: bit d set for d = 2, 3 (4 = 2D only, 12 = 2D and 3D); 0 out of range. */
+int sph_wall_method_dims(int index);
 /* The parameters of wall method `method`: count (0 when out of range) and the
  * k-th one's description (NULL when out of range), owned by the library. */
 int sph_wall_method_param_count(int method);
