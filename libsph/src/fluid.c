@@ -192,6 +192,10 @@ static void fluid_rates_reference(sph_world *w)
 
 void sph_shepard_filter(sph_world *w)
 {
+    if (w->dim == 3) {
+        sph_shepard_filter3(w);
+        return;
+    }
     const int nf = w->n_fluid;
     const sph_grid *g = &w->grid;
     const double h = w->h, h2x4 = 4.0 * h * h;
@@ -225,6 +229,10 @@ void sph_shepard_filter(sph_world *w)
  * mean density, over the fluid neighbours j. */
 void sph_xsph_fluid(sph_world *w)
 {
+    if (w->dim == 3) {
+        sph_xsph_fluid3(w);
+        return;
+    }
     const int nf = w->n_fluid;
     const sph_grid *g = &w->grid;
     const sph_kernel kern = w->kernel;
@@ -686,6 +694,10 @@ static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
 
 void sph_fluid_rates(sph_world *w)
 {
+    if (w->dim == 3) {
+        sph_fluid_rates3(w);
+        return;
+    }
     /* SPS with periodic images is not on the fast path (the fast loop's strain sums of an image are partial) */
     const int forms = w->momentum_form != SPH_MOMENTUM_RHO2 || w->continuity_form != SPH_CONTINUITY_MASS || w->tensile;
     const int sps_images = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS && w->n_images > 0;

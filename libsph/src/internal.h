@@ -408,6 +408,10 @@ void sph_shepard_filter(sph_world *w);
  * neighbours; a wall method adds its particles' share in add_rates if its
  * reference does. */
 void sph_xsph_fluid(sph_world *w);
+/* fluid3d.c: the same three in 3D (the functions above call them when w->dim == 3) */
+void sph_fluid_rates3(sph_world *w);
+void sph_shepard_filter3(sph_world *w);
+void sph_xsph_fluid3(sph_world *w);
 
 /* step.c */
 /* the rates of the current state at the world's time (a half step takes its own, step.c) */
@@ -506,5 +510,11 @@ static inline double sph_kernel_df(sph_kernel k, double q)
  * within q h of a point per radian, in 2D; its value at q = 2 makes W integrate
  * to 1 (2 pi norm h^2 moment(2) = 1). */
 double sph_kernel_moment(sph_kernel k, double q);
+/* int_0^q f(p) p^2 dp: the kernel mass within q h of a point per steradian, in 3D, over norm h^3
+ * (4 pi norm h^3 moment3(2) = 1) */
+double sph_kernel_moment3(sph_kernel k, double q);
+/* wall_integral3.c: WI h of either kernel over the rectangle [u0,u1] x [v0,v1] of a plane at q h
+ * (units of h, from the foot of the perpendicular), as sph_wall_integral_rect, fast */
+double sph_rect_integral(sph_kernel kern, double q, double u0, double u1, double v0, double v1);
 
 #endif

@@ -400,3 +400,13 @@ double sph_wall_integral_rect(double q, double u0, double u1, double v0, double 
     /* 3D sigma h^3 = 1/pi */
     return sum / SPH_PI;
 }
+
+/* TEMPORARY (replaced by the kernel branch): the cubic's int_0^q f p^2 dp */
+double sph_kernel_moment3(sph_kernel k, double q)
+{
+    if (k != SPH_KERNEL_CUBIC) return NAN;
+    if (q > 2.0) q = 2.0;
+    if (q <= 1.0) return q * q * q / 3.0 - 0.3 * q * q * q * q * q + 0.125 * q * q * q * q * q * q;
+    const double g = 2.0 * q * q * q / 3.0 - 0.75 * q * q * q * q + 0.3 * q * q * q * q * q - q * q * q * q * q * q / 24.0;
+    return 0.158333333333333333 + g - 0.175;
+}

@@ -82,6 +82,36 @@ static inline void block3_run(const sph_grid *g, const cell_block3 *b, int y, in
                      ke_ = (g)->cell_start[(zz_ * (b).ncy + yy_) * (b).ncx + (b).x1 + 1];                      \
                  kk < ke_; kk++)
 
+/* 3D: the runs of block b whose cells can hold an entry within 2h of p, row by
+ * row: run r spans the sorted entries [rb[r], re[r]). Returns their count. */
+enum { SPH_MAX_RUNS3 = (2 * SPH_ROW_SPLIT + 1) * (2 * SPH_ROW_SPLIT + 1) };
+static inline int sph_support_runs3(const sph_grid *g, const cell_block3 *b, const double p[3], double two_h, int *rb, int *re)
+{
+    const double cy = 1.0 / g->inv_cell[1], cz = 1.0 / g->inv_cell[2], h2x4 = two_h * two_h;
+    /* a millionth of a cell covers the rounding of the grid's coordinates */
+    const double margin = 1e-6 * fmax(1.0 / g->inv_cell[0], fmax(cy, cz));
+    int n = 0;
+    for (int z = b->z0; z <= b->z1; z++) {
+        const double z_lo = g->lo[2] + (g->org[2] + z) * cz, z_hi = z_lo + cz;
+        const double dz = fmax(0.0, fmax(z_lo - p[2], p[2] - z_hi) - margin);
+        for (int y = b->y0; y <= b->y1; y++) {
+            const double y_lo = g->lo[1] + (g->org[1] + y) * cy, y_hi = y_lo + cy;
+            const double dy = fmax(0.0, fmax(y_lo - p[1], p[1] - y_hi) - margin);
+            const double d2 = dy * dy + dz * dz;
+            if (d2 >= h2x4) continue;
+            const double half = sqrt(h2x4 - d2) + margin;
+            const int row = (z * b->ncy + y) * b->ncx;
+            int x0 = sph_grid_coord(g, 0, p[0] - half), x1 = sph_grid_coord(g, 0, p[0] + half);
+            x0 = x0 > b->x0 ? x0 : b->x0;
+            x1 = x1 < b->x1 ? x1 : b->x1;
+            rb[n] = g->cell_start[row + x0];
+            re[n] = g->cell_start[row + x1 + 1];
+            if (re[n] > rb[n]) n++;
+        }
+    }
+    return n;
+}
+
 /* Constants of the pair terms, resolved once per rate evaluation. */
 typedef struct sph_pair_consts {
     double h, h2x4, fr_scale, eps2;

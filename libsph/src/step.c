@@ -113,10 +113,13 @@ static sph_status compute_rates_at(sph_world *w, double t)
     sph_particle_box(w, lo, hi);
     double cell[SPH_MAX_DIM];
     sph_cell_size(w->h, cell);
-    if (sph_grid_build_near_fluid(&w->grid, (const double *const *)w->pos, sph_entry_count(w), lo, hi, cell,
-                                  w->n_threads, nf, w->source) ||
-        sph_grid_count_walls(&w->grid, nf, w->source))
-        return sph_fail(w, SPH_ERR_NOMEM, "out of memory for the cell list");
+    /* 3D: the whole lattice, without the counts of wall entries (the 3D hooks visit every entry of a block) */
+    const sph_status grid_st =
+        dim == 3 ? sph_grid_build(&w->grid, 3, (const double *const *)w->pos, n, lo, hi, cell, w->n_threads)
+                 : sph_grid_build_near_fluid(&w->grid, (const double *const *)w->pos, sph_entry_count(w), lo, hi,
+                                             cell, w->n_threads, nf, w->source) ||
+                       sph_grid_count_walls(&w->grid, nf, w->source);
+    if (grid_st) return sph_fail(w, SPH_ERR_NOMEM, "out of memory for the cell list");
     /* the Shepard filter every N steps (SPHysics), on the state the step starts from */
     if (w->shepard_every > 0 && w->step > 0 && w->step % w->shepard_every == 0 && !w->in_substep)
         sph_shepard_filter(w);
@@ -127,7 +130,7 @@ static sph_status compute_rates_at(sph_world *w, double t)
     const sph_wall_method *wall = w->wall;
     if (wall->before_rates) wall->before_rates(w);
     sph_periodic_refresh(w); /* what the wall method set on its particles */
-    if (sph_pack(w)) return sph_fail(w, SPH_ERR_NOMEM, "out of memory for the packed particles");
+    if (dim == 2 && sph_pack(w)) return sph_fail(w, SPH_ERR_NOMEM, "out of memory for the packed particles");
     for (int d = 0; d < dim; d++)
         for (int i = nf; i < n; i++) w->rates.acc[d][i] = 0.0;
     for (int i = nf; i < n; i++) w->rates.drho[i] = 0.0;
@@ -295,11 +298,22 @@ static sph_status choose_dt(sph_world *w, double *dt_out)
     const int nf = w->n_fluid;
     const double *vx = w->vel[0], *vy = w->vel[1], *ax = w->rates.acc[0], *ay = w->rates.acc[1];
     double v2max = 0.0, a2max = 0.0;
+    if (w->dim == 3) {
+        const double *vz = w->vel[2], *az = w->rates.acc[2];
 #pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : v2max, a2max)
-    for (int i = 0; i < nf; i++) {
-        const double v2 = vx[i] * vx[i] + vy[i] * vy[i], a2 = ax[i] * ax[i] + ay[i] * ay[i];
-        if (v2 > v2max) v2max = v2;
-        if (a2 > a2max) a2max = a2;
+        for (int i = 0; i < nf; i++) {
+            const double v2 = vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
+            const double a2 = ax[i] * ax[i] + ay[i] * ay[i] + az[i] * az[i];
+            if (v2 > v2max) v2max = v2;
+            if (a2 > a2max) a2max = a2;
+        }
+    } else {
+#pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : v2max, a2max)
+        for (int i = 0; i < nf; i++) {
+            const double v2 = vx[i] * vx[i] + vy[i] * vy[i], a2 = ax[i] * ax[i] + ay[i] * ay[i];
+            if (v2 > v2max) v2max = v2;
+            if (a2 > a2max) a2max = a2;
+        }
     }
     const double h = w->h;
     const double dt_c = w->cfl * h / (w->c + sqrt(v2max));
@@ -310,16 +324,17 @@ static sph_status choose_dt(sph_world *w, double *dt_out)
         /* name the particle with the largest acceleration: the usual culprit */
         int worst = 0;
         for (int i = 0; i < nf; i++)
-            if (ax[i] * ax[i] + ay[i] * ay[i] == a2max) {
+            if (ax[i] * ax[i] + ay[i] * ay[i] + (w->dim == 3 ? w->rates.acc[2][i] * w->rates.acc[2][i] : 0.0) ==
+                a2max) {
                 worst = i;
                 break;
             }
         const char *why = dt == dt_c ? "sound speed and flow speed" : dt == dt_f ? "acceleration" : "viscosity";
         return sph_fail(w, SPH_ERR_BLOWUP,
                         "time step collapsed at step %ld (t = %.6g s): dt = %.3g s < dt_min = %.3g s, limited by %s; "
-                        "particle %d at (%.6g, %.6g) has |a| = %.3g m/s^2",
+                        "particle %d at (%.6g, %.6g%s) has |a| = %.3g m/s^2",
                         w->step + 1, w->time, dt, w->dt_min, why, worst, w->pos[0][worst], w->pos[1][worst],
-                        sqrt(ax[worst] * ax[worst] + ay[worst] * ay[worst]));
+                        sph_z_text(w, worst).s, sqrt(a2max));
     }
     *dt_out = dt;
     return SPH_OK;
@@ -363,6 +378,13 @@ static sph_status check_state(sph_world *w, double t_new)
     for (int k = 0; k < w->n_walls; k++) {
         const double ax = w->walls[k].a[0], ay = w->walls[k].a[1];
         const double nx = w->walls[k].normal[0], ny = w->walls[k].normal[1];
+        if (w->dim == 3) {
+            const double *z = w->pos[2], az = w->walls[k].a[2], nz = w->walls[k].normal[2];
+#pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
+            for (int i = 0; i < nf; i++)
+                bad = !((x[i] - ax) * nx + (y[i] - ay) * ny + (z[i] - az) * nz > -allowed) && i < bad ? i : bad;
+            continue;
+        }
 #pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
         for (int i = 0; i < nf; i++) bad = !((x[i] - ax) * nx + (y[i] - ay) * ny > -allowed) && i < bad ? i : bad;
     }
@@ -389,20 +411,25 @@ static sph_status check_state(sph_world *w, double t_new)
     int k;
     double l;
     const char *what;
-    int finite = isfinite(sph_eos_pressure(w, w->rho[i])) && isfinite(w->vel[0][i]) && isfinite(w->vel[1][i]) && isfinite(xi) &&
-                 isfinite(yi);
+    int finite = isfinite(sph_eos_pressure(w, w->rho[i]));
+    for (int d = 0; d < w->dim; d++) finite = finite && isfinite(w->pos[d][i]) && isfinite(w->vel[d][i]);
     if (!finite)
         what = "is not finite (NaN or infinity)";
     else if (!(w->rho[i] > 0.0))
         what = "has a density <= 0";
     else if (sph_lost_through_walls(w, i, &k, &l))
         return sph_fail(w, SPH_ERR_BLOWUP,
-                        "particle %d crossed wall %d at step %ld (t = %.6g s): at (%.6g, %.6g), %.3g m behind its line%s",
-                        i, k, w->step + 1, t_new, xi, yi, -l,
+                        "particle %d crossed wall %d at step %ld (t = %.6g s): at (%.6g, %.6g%s), %.3g m behind its %s%s",
+                        i, k, w->step + 1, t_new, xi, yi, sph_z_text(w, i).s, -l, w->dim == 3 ? "plane" : "line",
                         w->loss == SPH_LOSS_WALL_PARTICLES && w->wall_row_depth > 0.0 ? ", past the wall particles' first row"
                                                                                        : "");
     else
         what = "left the domain";
+    if (w->dim == 3)
+        return sph_fail(w, SPH_ERR_BLOWUP,
+                        "particle %d %s at step %ld (t = %.6g s): x = (%.6g, %.6g, %.6g), v = (%.6g, %.6g, %.6g), "
+                        "rho = %.6g", i, what, w->step + 1, t_new, xi, yi, w->pos[2][i], w->vel[0][i], w->vel[1][i],
+                        w->vel[2][i], w->rho[i]);
     return sph_fail(w, SPH_ERR_BLOWUP,
                     "particle %d %s at step %ld (t = %.6g s): x = (%.6g, %.6g), v = (%.6g, %.6g), rho = %.6g", i, what,
                     w->step + 1, t_new, xi, yi, w->vel[0][i], w->vel[1][i], w->rho[i]);

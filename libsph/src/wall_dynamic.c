@@ -74,9 +74,10 @@ static sph_status init(sph_world *w)
     const int layers = pm->layers;
     const double depth = pm->depth * w->d0;
     /* each wall particle stands for the area sp x gap of wall material (SPHysics: 0.5 rho dx dz,
-     * SPHYSICSgen_2D.f p_boundaries) */
+     * SPHYSICSgen_2D.f p_boundaries); in 3D for the volume sp x sp x gap */
+    const double volume = sp * gap * (w->dim == 3 ? sp : 1.0);
     return sph_wall_particles_place(w, &ds->wp, sp, layers, depth, gap, 0.5 * sp, depth + layers * gap,
-                                    w->rho0 * sp * gap);
+                                    w->rho0 * volume);
 }
 
 /* The density floor, before each rate evaluation (so the predictor-corrector's
@@ -154,6 +155,64 @@ static void add_rates(sph_world *w)
     w->rates.visc_max = visc_max;
 }
 
+/* 3D: the same sums, every particle gathering from the entries of the other kind in its block,
+ * row by row within 2h. */
+static void add_rates3(sph_world *w)
+{
+    const int n = w->n, n_fluid = w->n_fluid;
+    const sph_grid *g = &w->grid;
+    const sph_pair_consts k = sph_pair_setup(w);
+    const double *const *pos = (const double *const *)w->pos, *const *vel = (const double *const *)w->vel;
+    const double *rho = w->rho, *p = w->p, *m = w->mass;
+    const double two_h = 2.0 * w->h, xsph = w->xsph * k.w_scale;
+    double visc_max = w->rates.visc_max;
+#pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : visc_max)
+    for (int i = 0; i < n; i++) {
+        const int fluid_i = i < n_fluid;
+        double sx[3] = {0.0, 0.0, 0.0}; /* XSPH's wall share, as in 2D */
+        const double pi3[3] = {pos[0][i], pos[1][i], pos[2][i]}, vi[3] = {vel[0][i], vel[1][i], vel[2][i]};
+        const double rhoi = rho[i], pri = p[i] / (rhoi * rhoi);
+        double sa[3] = {0.0, 0.0, 0.0}, sdr = 0.0;
+        const cell_block3 b = block_of3(g, i);
+        int rb[SPH_MAX_RUNS3], re[SPH_MAX_RUNS3];
+        const int nrun = sph_support_runs3(g, &b, pi3, two_h, rb, re);
+        for (int r = 0; r < nrun; r++)
+            for (int kk = rb[r]; kk < re[r]; kk++) {
+                const int j = g->index[kk];
+                if ((j < n_fluid) == fluid_i) continue; /* the other kind only */
+                const double dx[3] = {pi3[0] - pos[0][j], pi3[1] - pos[1][j], pi3[2] - pos[2][j]};
+                const double r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                if (r2 >= k.h2x4) continue;
+                const double F = sph_pair_F(&k, r2);
+                const double dv[3] = {vi[0] - vel[0][j], vi[1] - vel[1][j], vi[2] - vel[2][j]};
+                if (fluid_i) {
+                    const double nu =
+                        sph_pair_momentum3(&k, F, dx, r2, dv, rhoi, rho[j], pri, p[j] / (rho[j] * rho[j]), m[j], sa);
+                    if (nu > visc_max) visc_max = nu;
+                    if (xsph > 0.0) {
+                        const double f = 2.0 * m[j] / (rhoi + rho[j]) * sph_kernel_f(k.kernel, sqrt(r2) / k.h);
+                        for (int d = 0; d < 3; d++) sx[d] -= f * dv[d];
+                    }
+                }
+                const double vr = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
+                sdr += sph_pair_continuity(&k, m[j] * F * vr, rhoi, rho[j]); /* Eq. 9 */
+            }
+        if (fluid_i)
+            for (int d = 0; d < 3; d++) {
+                w->rates.acc[d][i] += sa[d];
+                w->rates.xsph[d][i] += xsph * sx[d];
+            }
+        w->rates.drho[i] += sdr;
+    }
+    w->rates.visc_max = visc_max;
+}
+
+static void add_rates_any(sph_world *w)
+{
+    if (w->dim == 3) add_rates3(w);
+    else add_rates(w);
+}
+
 const sph_wall_method sph_wall_dynamic = {
     .name = "dynamic",
     .doc = "Dynamic boundary particles (Dalrymple & Knio 2000, Crespo et al. 2007): fixed wall particles "
@@ -163,6 +222,7 @@ const sph_wall_method sph_wall_dynamic = {
     .params_size = sizeof(dynamic_params),
     .init = init,
     .destroy = destroy,
+    .dims = SPH_DIMS_2D | SPH_DIMS_3D,
     .before_rates = before_rates,
-    .add_rates = add_rates,
+    .add_rates = add_rates_any,
 };

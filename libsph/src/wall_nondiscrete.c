@@ -133,6 +133,7 @@ static const sph_wall_param params[] = {
 
 typedef struct nondiscrete_state {
     double *dgamma; /* d gamma / dt of the last rate evaluation, per fluid particle */
+    sph_rect *rects; /* 3D: each wall's frame (the walls do not move; their velocity is along them) */
     double law_yc, law_cs; /* the wall law's constants (wall_law_yc, wall_law_cs), set once at init */
 } nondiscrete_state;
 
@@ -165,6 +166,66 @@ static double initial_gamma(const sph_world *w, int i)
     }
     /* the whole support holds 2 pi norm h^2 * moment(2) = 1 */
     return 1.0 - solid / (K * whole);
+}
+
+/* The same in 3D: the kernel mass behind the rectangles, summed over rays from the particle on a
+ * grid in (cos theta, phi), the midpoint rule in each. Where the faces close the solid (a tank's
+ * inside, its edges and corners) the mass along a ray is continuous in its direction and the rule
+ * converges as 1/K^2 (tested against the half-space's exact mass, 1e-6 at K_MU = 64). */
+static double initial_gamma3(const sph_world *w, const sph_rect *rects, int i)
+{
+    enum { K_MU = 64, K_PHI = 128 };
+    const double h = w->h;
+    double p[3];
+    sph_pos3(w, i, p);
+    const double whole = sph_kernel_moment3(w->kernel, 2.0); /* the kernel mass per steradian */
+    double solid = 0.0;
+    for (int a = 0; a < K_MU; a++) {
+        const double mu = -1.0 + (a + 0.5) * (2.0 / K_MU), st = sqrt(1.0 - mu * mu);
+        for (int b = 0; b < K_PHI; b++) {
+            const double ph = (b + 0.5) * (2.0 * SPH_PI / K_PHI);
+            const double dir[3] = {st * cos(ph), st * sin(ph), mu};
+            double smin = 2.0 * h;
+            for (int k = 0; k < w->n_walls; k++) {
+                const sph_rect *r = &rects[k];
+                const double dn = dir[0] * r->n[0] + dir[1] * r->n[1] + dir[2] * r->n[2];
+                if (dn >= 0.0) continue; /* the ray leaves or runs along this wall */
+                double u, v, l;
+                sph_rect_coords(r, p, &u, &v, &l);
+                const double d = l / -dn;
+                if (d < 0.0 || d >= smin) continue;
+                const double hu = u + d * (dir[0] * r->e1[0] + dir[1] * r->e1[1] + dir[2] * r->e1[2]);
+                const double hv = v + d * (dir[0] * r->e2[0] + dir[1] * r->e2[1] + dir[2] * r->e2[2]);
+                if (hu >= 0.0 && hu <= r->len1 && hv >= 0.0 && hv <= r->len2) smin = d;
+            }
+            solid += whole - sph_kernel_moment3(w->kernel, smin / h);
+        }
+    }
+    /* the whole support holds 4 pi norm h^3 moment3(2) = 1 */
+    return 1.0 - solid / ((double)K_MU * K_PHI * whole);
+}
+
+/* Is particle i within 2h of a wall (its nearest point, not only its line or plane)? */
+static int near_a_wall(const sph_world *w, const sph_rect *rects, int i)
+{
+    for (int k = 0; k < w->n_walls; k++) {
+        if (w->dim == 3) {
+            double p[3], u, v, l;
+            sph_pos3(w, i, p);
+            sph_rect_coords(&rects[k], p, &u, &v, &l);
+            const double tu = u < 0.0 ? -u : (u > rects[k].len1 ? u - rects[k].len1 : 0.0);
+            const double tv = v < 0.0 ? -v : (v > rects[k].len2 ? v - rects[k].len2 : 0.0);
+            if (l * l + tu * tu + tv * tv < 4.0 * w->h * w->h) return 1;
+            continue;
+        }
+        const sph_wall_segment *s = &w->walls[k];
+        const double dx = w->pos[0][i] - s->a[0], dy = w->pos[1][i] - s->a[1];
+        const double tx = s->b[0] - s->a[0], ty = s->b[1] - s->a[1];
+        double t = (dx * tx + dy * ty) / (tx * tx + ty * ty);
+        t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+        if (hypot(dx - t * tx, dy - t * ty) < 2.0 * w->h) return 1;
+    }
+    return 0;
 }
 
 /* The wall law's constant C_s of the roughness function Delta B = ln(1 + C_s k_s+) / kappa, set by the
@@ -280,25 +341,29 @@ static sph_status init(sph_world *w)
     ns->law_cs = wall_law_cs(pm);
     if (!(ns->dgamma = calloc((size_t)w->n_fluid, sizeof(double))))
         return sph_fail(w, SPH_ERR_NOMEM, "out of memory for %d particles", w->n_fluid);
-    for (int i = 0; i < w->n_fluid; i++) {
-        int near = 0;
-        for (int k = 0; k < w->n_walls && !near; k++) {
-            const sph_wall_segment *s = &w->walls[k];
-            const double dx = w->pos[0][i] - s->a[0], dy = w->pos[1][i] - s->a[1];
-            const double tx = s->b[0] - s->a[0], ty = s->b[1] - s->a[1];
-            double t = (dx * tx + dy * ty) / (tx * tx + ty * ty);
-            t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
-            near = hypot(dx - t * tx, dy - t * ty) < 2.0 * w->h;
-        }
-        w->gamma[i] = near ? initial_gamma(w, i) : 1.0;
+    if (w->dim == 3) {
+        if (w->kernel != SPH_KERNEL_CUBIC)
+            return sph_fail(w, SPH_ERR_UNSUPPORTED, "def.kernel: the 3D non-discrete wall integrates the cubic "
+                            "spline only for now");
+        if (!(ns->rects = malloc((size_t)(w->n_walls ? w->n_walls : 1) * sizeof *ns->rects)))
+            return sph_fail(w, SPH_ERR_NOMEM, "out of memory for %d walls", w->n_walls);
+        for (int k = 0; k < w->n_walls; k++) ns->rects[k] = sph_rect_of(&w->walls[k]);
+    }
+    const int nf = w->n_fluid;
+    double *gamma = w->gamma;
+    const sph_rect *rects = ns->rects;
+    /* each particle on its own (3D's rays cost 8,192 a particle near a wall): any order gives the same */
+#pragma omp parallel for schedule(dynamic, 64) num_threads(w->n_threads)
+    for (int i = 0; i < nf; i++)
+        gamma[i] = !near_a_wall(w, rects, i) ? 1.0 : w->dim == 3 ? initial_gamma3(w, rects, i) : initial_gamma(w, i);
+    for (int i = 0; i < nf; i++)
         /* (almost) all of the kernel behind the walls: the sums are divided by
          * gamma, and rounding can even make it negative */
         if (!(w->gamma[i] >= GAMMA_MIN))
             return sph_fail(w, SPH_ERR_INVALID,
-                            "def.pos: particle %d at (%g, %g) has only %.3g of its kernel on the fluid side of the "
+                            "def.pos: particle %d at (%g, %g%s) has only %.3g of its kernel on the fluid side of the "
                             "walls (at least %g is needed): h = %g m is too large for the gap it is in",
-                            i, w->pos[0][i], w->pos[1][i], w->gamma[i], GAMMA_MIN, w->h);
-    }
+                            i, w->pos[0][i], w->pos[1][i], sph_z_text(w, i).s, w->gamma[i], GAMMA_MIN, w->h);
     return SPH_OK;
 }
 
@@ -307,32 +372,98 @@ static void destroy(sph_world *w)
     nondiscrete_state *ns = w->wall_state;
     if (!ns) return;
     free(ns->dgamma);
+    free(ns->rects);
     free(ns);
     w->wall_state = NULL;
 }
 
-static void add_rates(sph_world *w)
+/* What every wall's terms read, resolved once per rate evaluation. */
+typedef struct wall_consts {
+    double h, c, eps2;
+    int hl;          /* the joukowsky-hl closure */
+    double nu_lam;   /* laminar_shear's nu_0, 0 = off */
+    int wall_law;
+    double nu0, cs, yc;
+    const nondiscrete_params *pm;
+} wall_consts;
+
+static wall_consts wall_consts_of(const sph_world *w)
 {
-    const int nf = w->n_fluid, nw = w->n_walls;
-    const double h = w->h, inv_h = 1.0 / h, c = w->c;
     const nondiscrete_params *pm = w->wall_params;
-    const double eps2 = pm->eps * pm->eps * h * h;
-    const int hl = pm->pressure == JOUKOWSKY_HL;
-    const double nu_lam = pm->laminar_shear ? w->laminar_nu : 0.0;
-    if (nu_lam > w->rates.visc_max) w->rates.visc_max = nu_lam;
-    const int wall_law = pm->friction == FRICTION_WALL_LAW;
     const nondiscrete_state *ns = w->wall_state;
-    const double nu0 = w->laminar_nu, cs = ns->law_cs, yc = ns->law_yc;
-    const sph_kernel kern = w->kernel;
-    double *dgamma = ns->dgamma;
+    const wall_consts k = {w->h, w->c, pm->eps * pm->eps * w->h * w->h, pm->pressure == JOUKOWSKY_HL,
+                           pm->laminar_shear ? w->laminar_nu : 0.0, pm->friction == FRICTION_WALL_LAW,
+                           w->laminar_nu, ns->law_cs, ns->law_yc, pm};
+    return k;
+}
+
+/* One wall's terms on a fluid particle, Eqs. 13-15 and the options above, in `dim` components (a
+ * constant at each call site): n the wall's unit normal, vb = v_i - v_wall, l its distance from the
+ * wall (0 < l < 2h), wi its WI [1/m]. Adds to acc, *sdr (drho/dt) and *sdg (dgamma/dt); raises *visc_max.
+ * The sums run in the order the 2D loop always had, so 2D results keep their bits. */
+static inline void wall_terms(const wall_consts *k, int dim, const double n[3], const double vb[3],
+                              double roughness, double l, double wi, double rhoi, double pi, double acc[3],
+                              double *sdr, double *sdg, double *visc_max)
+{
+    const double h = k->h;
+    double vn = vb[0] * n[0], vb2 = vb[0] * vb[0];
+    for (int d = 1; d < dim; d++) {
+        vn += vb[d] * n[d];
+        vb2 += vb[d] * vb[d];
+    }
+    const double le = sqrt(l * l + k->eps2);
+    /* wall viscosity nu_b = b h^2 |v_ib| / l (Eq. 10 with b); none with the wall law */
+    const double nub = k->wall_law ? 0.0 : roughness * h * h * sqrt(vb2) / le;
+    if (nub > *visc_max) *visc_max = nub;
+    /* Eq. 13, Joukowsky reading; v_p = -vn > 0 when approaching */
+    double pb = pi > 0.0 ? pi : 0.0;
+    if (vn < 0.0) {
+        double pj = -rhoi * k->c * vn * (k->hl ? h / le : 1.0);
+        if (pj > pb) pb = pj;
+    }
+    /* Eq. 14 */
+    const double normal = (pb + pi) / rhoi - nub / 3.0 * vn / le;
+    double t[3] = {0.0, 0.0, 0.0}; /* v_t, the slip along the wall */
+    for (int d = 0; d < dim; d++) {
+        acc[d] += (normal * n[d] - nub * vb[d] / le) * wi;
+        t[d] = vb[d] - vn * n[d];
+    }
+    /* the laminar wall shear, tau_w / rho = nu_0 v_t / l (v_t the slip along the wall, a linear
+     * profile between the wall and the particle), spread over the support by WI as Eq. 14 spreads
+     * its nu_b term; our addition: Eq. 14's nu_b vanishes as |v_ib| -> 0, so it cannot hold no-slip */
+    if (k->nu_lam > 0.0) {
+        const double s_lam = k->nu_lam / le * wi;
+        for (int d = 0; d < dim; d++) acc[d] -= s_lam * t[d];
+    }
+    /* the law of the wall: -2 u_tau^2 WI along the slip v_t (the header says why 2 WI) */
+    if (k->wall_law) {
+        double vt2 = t[0] * t[0];
+        for (int d = 1; d < dim; d++) vt2 += t[d] * t[d];
+        const double vt = sqrt(vt2);
+        const nondiscrete_params *pm = k->pm;
+        const double ut2 = pm->profile == PROFILE_SPALDING ? spalding_utau2(pm, k->nu0, k->cs, le, vt)
+                                                           : wall_law_utau2(pm, k->nu0, k->cs, k->yc, le, vt);
+        if (ut2 > 0.0) {
+            const double k_t = 2.0 * ut2 / vt * wi; /* the drag rate [1/s] */
+            for (int d = 0; d < dim; d++) acc[d] -= k_t * t[d];
+            /* for the time step, the viscosity of Eq. 14's form that gives this drag (nu_eq v_t / l WI) */
+            const double nu_eq = 2.0 * ut2 * le / vt;
+            if (nu_eq > *visc_max) *visc_max = nu_eq;
+        }
+    }
+    /* Eq. 15, sign as derived above */
+    *sdr -= rhoi * vn * wi;
+    *sdg += vn * wi; /* grad(gamma) . v_ib, grad(gamma) = WI e_n */
+}
+
+/* Which fluid particles are near a wall's plane (line in 2D), 0 < l < 2h: one vectorised pass a
+ * wall, the count in w->scratch, so that the wall loops skip the rest (most of the fluid). */
+static double *near_walls(sph_world *w)
+{
+    const int nf = w->n_fluid, nw = w->n_walls, dim = w->dim;
+    const double two_h = 2.0 * w->h;
     const sph_wall_segment *walls = w->walls;
-    const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
-    const double *rho = w->rho, *p = w->p;
-    double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho;
-    double visc_max = w->rates.visc_max;
-    /* Which particles are near a wall's line (0 < l < 2h): one vectorised pass
-     * a wall, the count in w->scratch, so that the loop below skips the rest
-     * (most of the fluid) at the cost of a load. */
+    const double *x = w->pos[0], *y = w->pos[1], *z = dim == 3 ? w->pos[2] : w->pos[1];
     double *near = w->scratch;
 #pragma omp parallel num_threads(w->n_threads)
     {
@@ -340,13 +471,40 @@ static void add_rates(sph_world *w)
         for (int i = 0; i < nf; i++) near[i] = 0.0;
         for (int k = 0; k < nw; k++) {
             const double nx = walls[k].normal[0], ny = walls[k].normal[1], ax0 = walls[k].a[0], ay0 = walls[k].a[1];
+            if (dim == 3) {
+                const double nz = walls[k].normal[2], az0 = walls[k].a[2];
 #pragma omp for simd schedule(static)
-            for (int i = 0; i < nf; i++) {
-                const double l = (x[i] - ax0) * nx + (y[i] - ay0) * ny;
-                near[i] += (l > 0.0) & (l < 2.0 * h) ? 1.0 : 0.0;
+                for (int i = 0; i < nf; i++) {
+                    const double l = (x[i] - ax0) * nx + (y[i] - ay0) * ny + (z[i] - az0) * nz;
+                    near[i] += (l > 0.0) & (l < two_h) ? 1.0 : 0.0;
+                }
+            } else {
+#pragma omp for simd schedule(static)
+                for (int i = 0; i < nf; i++) {
+                    const double l = (x[i] - ax0) * nx + (y[i] - ay0) * ny;
+                    near[i] += (l > 0.0) & (l < two_h) ? 1.0 : 0.0;
+                }
             }
         }
     }
+    return near;
+}
+
+static void add_rates(sph_world *w)
+{
+    const int nf = w->n_fluid, nw = w->n_walls;
+    const double h = w->h, inv_h = 1.0 / h;
+    const wall_consts kc = wall_consts_of(w);
+    if (kc.nu_lam > w->rates.visc_max) w->rates.visc_max = kc.nu_lam;
+    const nondiscrete_state *ns = w->wall_state;
+    const sph_kernel kern = w->kernel;
+    double *dgamma = ns->dgamma;
+    const sph_wall_segment *walls = w->walls;
+    const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
+    const double *rho = w->rho, *p = w->p;
+    double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho;
+    double visc_max = w->rates.visc_max;
+    const double *near = near_walls(w);
 
 #pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : visc_max)
     for (int i = 0; i < nf; i++) {
@@ -354,7 +512,7 @@ static void add_rates(sph_world *w)
             dgamma[i] = 0.0;
             continue;
         }
-        double sax = 0.0, say = 0.0, sdr = 0.0, sdg = 0.0;
+        double sa[3] = {0.0, 0.0, 0.0}, sdr = 0.0, sdg = 0.0;
         for (int k = 0; k < nw; k++) {
             const sph_wall_segment *s = &walls[k];
             const double nx = s->normal[0], ny = s->normal[1];
@@ -368,55 +526,74 @@ static void add_rates(sph_world *w)
             const double wi =
                 sph_wall_integral_segment_of(kern, l * inv_h, -along * inv_h, (len - along) * inv_h) * inv_h;
             if (!(wi > 0.0)) continue;
-            const double vbx = vx[i] - s->velocity[0], vby = vy[i] - s->velocity[1]; /* v_ib */
-            const double vn = vbx * nx + vby * ny;
-            const double le = sqrt(l * l + eps2);
-            /* wall viscosity nu_b = b h^2 |v_ib| / l (Eq. 10 with b); none with the wall law */
-            const double nub = wall_law ? 0.0 : s->roughness * h * h * sqrt(vbx * vbx + vby * vby) / le;
-            if (nub > visc_max) visc_max = nub;
-            /* Eq. 13, Joukowsky reading; v_p = -vn > 0 when approaching */
-            double pb = p[i] > 0.0 ? p[i] : 0.0;
-            if (vn < 0.0) {
-                double pj = -rho[i] * c * vn * (hl ? h / le : 1.0);
-                if (pj > pb) pb = pj;
-            }
-            /* Eq. 14 */
-            const double normal = (pb + p[i]) / rho[i] - nub / 3.0 * vn / le;
-            sax += (normal * nx - nub * vbx / le) * wi;
-            say += (normal * ny - nub * vby / le) * wi;
-            /* the laminar wall shear, tau_w / rho = nu_0 v_t / l (v_t the slip along the wall, a linear
-             * profile between the wall and the particle), spread over the support by WI as Eq. 14 spreads
-             * its nu_b term; our addition: Eq. 14's nu_b vanishes as |v_ib| -> 0, so it cannot hold no-slip */
-            const double tx_ = vbx - vn * nx, ty_ = vby - vn * ny; /* v_t, the slip along the wall */
-            if (nu_lam > 0.0) {
-                const double s_lam = nu_lam / le * wi;
-                sax -= s_lam * tx_;
-                say -= s_lam * ty_;
-            }
-            /* the law of the wall: -2 u_tau^2 WI along the slip v_t (the header says why 2 WI) */
-            if (wall_law) {
-                const double vt = sqrt(tx_ * tx_ + ty_ * ty_);
-                const double ut2 = pm->profile == PROFILE_SPALDING ? spalding_utau2(pm, nu0, cs, le, vt)
-                                                                   : wall_law_utau2(pm, nu0, cs, yc, le, vt);
-                if (ut2 > 0.0) {
-                    const double k_t = 2.0 * ut2 / vt * wi; /* the drag rate [1/s] */
-                    sax -= k_t * tx_;
-                    say -= k_t * ty_;
-                    /* for the time step, the viscosity of Eq. 14's form that gives this drag (nu_eq v_t / l WI) */
-                    const double nu_eq = 2.0 * ut2 * le / vt;
-                    if (nu_eq > visc_max) visc_max = nu_eq;
-                }
-            }
-            /* Eq. 15, sign as derived above */
-            sdr -= rho[i] * vn * wi;
-            sdg += vn * wi; /* grad(gamma) . v_ib, grad(gamma) = WI e_n */
+            const double vb[3] = {vx[i] - s->velocity[0], vy[i] - s->velocity[1], 0.0}; /* v_ib */
+            wall_terms(&kc, 2, s->normal, vb, s->roughness, l, wi, rho[i], p[i], sa, &sdr, &sdg, &visc_max);
         }
         dgamma[i] = sdg;
-        ax[i] += sax;
-        ay[i] += say;
+        ax[i] += sa[0];
+        ay[i] += sa[1];
         dr[i] += sdr;
     }
     w->rates.visc_max = visc_max;
+}
+
+/* WI of a rectangle (Eq. 12 over the finite face) at distance q h, its foot at the origin */
+static double rect_wi(sph_kernel kern, double q, double u0, double u1, double v0, double v1)
+{
+    /* the support's disc on the plane, radius sqrt(4 - q^2), inside the face: the infinite plane's WI */
+    const double rad = sqrt(fmax(0.0, 4.0 - q * q));
+    if (u0 <= -rad && u1 >= rad && v0 <= -rad && v1 >= rad) return sph_wall_integral_of(kern, 3, q);
+    return sph_rect_integral(kern, q, u0, u1, v0, v1);
+}
+
+/* 3D: each rectangle's WI over the finite face (Eq. 12, the plane's integral of the kernel, taken
+ * over the face only, as the 2D wall takes the segment), the same terms in three components. */
+static void add_rates3(sph_world *w)
+{
+    const int nf = w->n_fluid, nw = w->n_walls;
+    const double h = w->h, inv_h = 1.0 / h;
+    const wall_consts kc = wall_consts_of(w);
+    if (kc.nu_lam > w->rates.visc_max) w->rates.visc_max = kc.nu_lam;
+    const nondiscrete_state *ns = w->wall_state;
+    const sph_kernel kern = w->kernel;
+    double *dgamma = ns->dgamma;
+    const sph_wall_segment *walls = w->walls;
+    const sph_rect *rects = ns->rects;
+    const double *rho = w->rho, *p = w->p;
+    double visc_max = w->rates.visc_max;
+    const double *near = near_walls(w);
+
+#pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : visc_max)
+    for (int i = 0; i < nf; i++) {
+        if (near[i] == 0.0) {
+            dgamma[i] = 0.0;
+            continue;
+        }
+        const double pi3[3] = {w->pos[0][i], w->pos[1][i], w->pos[2][i]};
+        double sa[3] = {0.0, 0.0, 0.0}, sdr = 0.0, sdg = 0.0;
+        for (int k = 0; k < nw; k++) {
+            double u, v, l;
+            sph_rect_coords(&rects[k], pi3, &u, &v, &l);
+            if (l <= 0.0 || l >= 2.0 * h) continue;
+            const double wi = rect_wi(kern, l * inv_h, -u * inv_h, (rects[k].len1 - u) * inv_h, -v * inv_h,
+                                      (rects[k].len2 - v) * inv_h) * inv_h;
+            if (!(wi > 0.0)) continue;
+            const sph_wall_segment *s = &walls[k];
+            double vb[3];
+            for (int d = 0; d < 3; d++) vb[d] = w->vel[d][i] - s->velocity[d];
+            wall_terms(&kc, 3, s->normal, vb, s->roughness, l, wi, rho[i], p[i], sa, &sdr, &sdg, &visc_max);
+        }
+        dgamma[i] = sdg;
+        for (int d = 0; d < 3; d++) w->rates.acc[d][i] += sa[d];
+        w->rates.drho[i] += sdr;
+    }
+    w->rates.visc_max = visc_max;
+}
+
+static void add_rates_any(sph_world *w)
+{
+    if (w->dim == 3) add_rates3(w);
+    else add_rates(w);
 }
 
 /* A particle's whole sums (fluid and wall) over its fluid-side kernel */
@@ -460,7 +637,8 @@ const sph_wall_method sph_wall_nondiscrete = {
     .params_size = sizeof(nondiscrete_params),
     .init = init,
     .destroy = destroy,
-    .add_rates = add_rates,
+    .dims = SPH_DIMS_2D | SPH_DIMS_3D,
+    .add_rates = add_rates_any,
     .after_rates = after_rates,
     .update = update,
 };

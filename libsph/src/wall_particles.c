@@ -43,6 +43,101 @@ static int push(candidates *c, double x, double y, int wall)
     return 1;
 }
 
+/* The wall particles of the 3D walls: on each rectangle `layers` sheets, sheet k at depth + k gap behind
+ * it, a square lattice of `spacing` along both edges, centred on the face and shifted by k stagger
+ * along both; pass 0 places the sites over the face, pass 1 those past its edges (up to `overrun`),
+ * kept only inside the solid and clear of the sites placed (spacing/2), which fills the edges and
+ * corners where faces meet. */
+static sph_status place3(sph_world *w, sph_wall_particles *wp, double spacing, int layers, double depth, double gap,
+                         double stagger, double overrun, double mass)
+{
+    double total = 0.0;
+    for (int k = 0; k < w->n_walls; k++) {
+        const sph_rect r = sph_rect_of(&w->walls[k]);
+        total += ((r.len1 + 2.0 * overrun) / spacing + 4.0) * ((r.len2 + 2.0 * overrun) / spacing + 4.0);
+    }
+    total *= layers;
+    if (!(total < 16777216.0))
+        return sph_fail(w, SPH_ERR_INVALID, "the walls would need %.3g wall particles at a spacing of %g m (at most 2^24)",
+                        total, spacing);
+    int n = 0, cap = 0, *wall = NULL;
+    double *xyz = NULL; /* 3 a site */
+    sph_status st = SPH_OK;
+    const int extra = (int)ceil(overrun / spacing - 1e-9) + 1;
+    for (int pass = 0; pass < 2 && !st; pass++)
+        for (int k = 0; k < w->n_walls && !st; k++) {
+            const sph_rect r = sph_rect_of(&w->walls[k]);
+            const int n1 = (int)floor(r.len1 / spacing + 1e-9), n2 = (int)floor(r.len2 / spacing + 1e-9);
+            const double first1 = 0.5 * (r.len1 - n1 * spacing) + 0.5 * spacing;
+            const double first2 = 0.5 * (r.len2 - n2 * spacing) + 0.5 * spacing;
+            for (int row = 0; row < layers && !st; row++) {
+                const double shift = fmod(row * stagger, spacing), behind = depth + row * gap;
+                for (int m1 = -extra; m1 < n1 + extra && !st; m1++)
+                    for (int m2 = -extra; m2 < n2 + extra && !st; m2++) {
+                        const double u = first1 + m1 * spacing + shift, v = first2 + m2 * spacing + shift;
+                        const int beyond = u < 0.0 || u > r.len1 || v < 0.0 || v > r.len2;
+                        const double tol = 1e-9 * spacing;
+                        if (beyond != pass || u < -overrun - tol || u > r.len1 + overrun + tol || v < -overrun - tol ||
+                            v > r.len2 + overrun + tol)
+                            continue;
+                        double p[3];
+                        for (int d = 0; d < 3; d++) p[d] = r.a[d] + u * r.e1[d] + v * r.e2[d] - behind * r.n[d];
+                        int kk;
+                        double l;
+                        if (!sph_point_behind_walls3(w, p, &kk, &l)) continue;
+                        if (beyond) {
+                            int clash = 0;
+                            for (int q = 0; q < n && !clash; q++) {
+                                const double dx = xyz[3 * q] - p[0], dy = xyz[3 * q + 1] - p[1], dz = xyz[3 * q + 2] - p[2];
+                                clash = dx * dx + dy * dy + dz * dz < 0.25 * spacing * spacing;
+                            }
+                            if (clash) continue;
+                        }
+                        if (n == cap) {
+                            cap = cap ? 2 * cap : 1024;
+                            double *nx = realloc(xyz, (size_t)cap * 3 * sizeof(double));
+                            int *nw = nx ? realloc(wall, (size_t)cap * sizeof(int)) : NULL;
+                            if (nx) xyz = nx;
+                            if (nw) wall = nw;
+                            if (!nx || !nw) {
+                                st = sph_fail(w, SPH_ERR_NOMEM, "out of memory for wall particles");
+                                break;
+                            }
+                        }
+                        for (int d = 0; d < 3; d++) xyz[3 * n + d] = p[d];
+                        wall[n++] = k;
+                    }
+            }
+        }
+    if (!st) {
+        const int first = w->n;
+        wp->count = n;
+        for (int d = 0; d < 3; d++) wp->normal[d] = malloc((size_t)(n ? n : 1) * sizeof(double));
+        wp->wall = malloc((size_t)(n ? n : 1) * sizeof(int));
+        if (!wp->normal[0] || !wp->normal[1] || !wp->normal[2] || !wp->wall)
+            st = sph_fail(w, SPH_ERR_NOMEM, "out of memory for wall particles");
+        else if (!(st = sph_world_add_particles(w, n))) {
+            for (int q = 0; q < n; q++) {
+                const sph_wall_segment *s = &w->walls[wall[q]];
+                const int i = first + q;
+                for (int d = 0; d < 3; d++) {
+                    w->pos[d][i] = xyz[3 * q + d];
+                    w->vel[d][i] = s->velocity[d];
+                    wp->normal[d][q] = s->normal[d];
+                }
+                w->rho[i] = w->rho0;
+                w->mass[i] = mass;
+                w->gamma[i] = 1.0;
+                wp->wall[q] = wall[q];
+            }
+            w->wall_row_depth = depth;
+        }
+    }
+    free(xyz);
+    free(wall);
+    return st;
+}
+
 sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double spacing, int layers, double depth,
                                     double gap, double stagger, double overrun, double mass)
 {
@@ -51,6 +146,7 @@ sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double
     if (!(isfinite(spacing) && spacing > 0.0 && isfinite(mass) && mass > 0.0))
         return sph_fail(w, SPH_ERR_INVALID, "wall particles at a spacing of %g m would have a mass of %g kg: not positive "
                         "and finite", spacing, mass);
+    if (w->dim == 3) return place3(w, wp, spacing, layers, depth, gap, stagger, overrun, mass);
     double total = 0.0;
     for (int k = 0; k < w->n_walls; k++) {
         const sph_wall_segment *s = &w->walls[k];

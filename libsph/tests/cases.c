@@ -44,6 +44,53 @@ void test_tank_free(test_tank *t)
     free(t->rho);
 }
 
+void test_tank3_init(test_tank3 *t, int nx, int ny, int nz, double d0)
+{
+    memset(t, 0, sizeof *t);
+    const double g = 9.81, X = nx * d0, Y = ny * d0, H = nz * d0, Z = 2.0 * H;
+    t->size[0] = X;
+    t->size[1] = Y;
+    t->size[2] = H;
+    t->def = sph_default_world_def();
+    t->def.dim = 3;
+    t->def.d0 = d0;
+    t->def.gravity[0] = t->def.gravity[1] = 0.0;
+    t->def.gravity[2] = -g;
+    /* {a, b, normal, velocity, roughness, span}: the rectangle a + s (b - a) + t span */
+    const sph_wall_segment walls[5] = {
+        {{0, 0, 0}, {X, 0, 0}, {0, 0, 1}, {0, 0, 0}, 0.01, {0, Y, 0}},  /* floor */
+        {{0, 0, 0}, {0, Y, 0}, {1, 0, 0}, {0, 0, 0}, 0.01, {0, 0, Z}},  /* x = 0 */
+        {{X, 0, 0}, {X, Y, 0}, {-1, 0, 0}, {0, 0, 0}, 0.01, {0, 0, Z}}, /* x = X */
+        {{0, 0, 0}, {X, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01, {0, 0, Z}},  /* y = 0 */
+        {{0, Y, 0}, {X, Y, 0}, {0, -1, 0}, {0, 0, 0}, 0.01, {0, 0, Z}}, /* y = Y */
+    };
+    memcpy(t->walls, walls, sizeof walls);
+    t->def.walls = t->walls;
+    t->def.n_walls = 5;
+    const int n = nx * ny * nz;
+    t->pos = malloc(3 * (size_t)n * sizeof(double));
+    t->rho = malloc((size_t)n * sizeof(double));
+    const double c = 10.0 * sqrt(2.0 * g * H); /* the library's default for this column */
+    for (int k = 0; k < nz; k++)
+        for (int j = 0; j < ny; j++)
+            for (int i = 0; i < nx; i++) {
+                const int q = (k * ny + j) * nx + i;
+                t->pos[3 * q] = (i + 0.5) * d0;
+                t->pos[3 * q + 1] = (j + 0.5) * d0;
+                t->pos[3 * q + 2] = (k + 0.5) * d0;
+                t->rho[q] = 1000.0 * (1.0 + g * (H - t->pos[3 * q + 2]) / (c * c));
+            }
+    t->def.pos = t->pos;
+    t->def.rho = t->rho;
+    t->def.n_particles = n;
+}
+
+void test_tank3_free(test_tank3 *t)
+{
+    free(t->pos);
+    free(t->rho);
+}
+
 sph_world *test_create(const sph_world_def *def)
 {
     sph_world *w = NULL;

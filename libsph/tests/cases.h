@@ -15,6 +15,17 @@ typedef struct test_tank {
 } test_tank;
 
 void test_tank_init(test_tank *t, int nx, int ny, double d0);
+
+/* The 3D tank: nx x ny x nz fluid particles of spacing d0 resting on the floor z = 0 of a box
+ * (floor and four side walls, twice the water height), gravity (0, 0, -9.81), hydrostatic density. */
+typedef struct test_tank3 {
+    sph_world_def def;
+    sph_wall_segment walls[5];
+    double *pos, *rho;
+    double size[3]; /* the box's x and y, the water's depth */
+} test_tank3;
+void test_tank3_init(test_tank3 *t, int nx, int ny, int nz, double d0);
+void test_tank3_free(test_tank3 *t);
 void test_tank_free(test_tank *t);
 /* Creates the world or fails the current test with the library's message. */
 sph_world *test_create(const sph_world_def *def);
