@@ -75,10 +75,11 @@ asan-py: setup
 
 # valgrind: a plain -O1 -g build, one thread. Each C test runs on its own
 # (test_main's name filter), so that a report names the test and `make -j2
-# valgrind` runs two at a time. still_tank_every_method is skipped with
-# VALGRIND_SKIP: some 20 minutes under valgrind, where ASan runs it in 1.5.
+# valgrind` runs two at a time. still_tank_every_method and still_tank_3d are
+# skipped with VALGRIND_SKIP: some 20 minutes each under valgrind, where ASan runs
+# them in a few (threads_bitwise_3d runs every 3D code path under valgrind).
 VG_BUILD    := build/valgrind
-VALGRIND_SKIP ?= still_tank_every_method
+VALGRIND_SKIP ?= still_tank_every_method still_tank_3d
 C_TESTS     := $(shell sed -n 's/^ *X.\([a-z_0-9]*\),.*/\1/p' libsph/tests/test_main.c)
 VG_TESTS    := $(filter-out $(VALGRIND_SKIP),$(C_TESTS))
 

@@ -918,9 +918,15 @@ static sph_status check_state_values(sph_world *w, const state_header *hd, const
         int k;
         double l;
         if (!(rho > 0.0) || !inside ||
-            (w->n_walls > 0 && sph_point_behind_walls(w, x[0], x[1], &k, &l) && -l >= sph_loss_depth(w)))
-            return sph_reject(w, "checkpoint is damaged: fluid particle %d at (%g, %g) with rho = %g is outside "
-                                 "the domain or the walls, or its density is not positive", i, x[0], x[1], rho);
+            (w->n_walls > 0 &&
+             (dim == 3 ? sph_point_behind_walls3(w, x, &k, &l) : sph_point_behind_walls(w, x[0], x[1], &k, &l)) &&
+             -l >= sph_loss_depth(w)))
+        {
+            char zt[40] = "";
+            if (dim == 3) snprintf(zt, sizeof zt, ", %g", x[2]);
+            return sph_reject(w, "checkpoint is damaged: fluid particle %d at (%g, %g%s) with rho = %g is outside "
+                                 "the domain or the walls, or its density is not positive", i, x[0], x[1], zt, rho);
+        }
     }
     return SPH_OK;
 }

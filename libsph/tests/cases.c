@@ -15,9 +15,9 @@ void test_tank_init(test_tank *t, int nx, int ny, double d0)
     t->def = sph_default_world_def();
     t->def.d0 = d0;
     const sph_wall_segment walls[3] = {
-        {{0, 0, 0}, {W, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01},       /* floor */
-        {{0, 0, 0}, {0, 2 * H, 0}, {1, 0, 0}, {0, 0, 0}, 0.01},   /* left */
-        {{W, 0, 0}, {W, 2 * H, 0}, {-1, 0, 0}, {0, 0, 0}, 0.01},  /* right */
+        {{0, 0, 0}, {W, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01, {0, 0, 0}},       /* floor */
+        {{0, 0, 0}, {0, 2 * H, 0}, {1, 0, 0}, {0, 0, 0}, 0.01, {0, 0, 0}},   /* left */
+        {{W, 0, 0}, {W, 2 * H, 0}, {-1, 0, 0}, {0, 0, 0}, 0.01, {0, 0, 0}},  /* right */
     };
     memcpy(t->walls, walls, sizeof walls);
     t->def.walls = t->walls;

@@ -100,7 +100,7 @@ void test_hardening_derived_values(void)
     d = t.def;
     sph_wall_segment lidded[4];
     memcpy(lidded, t.walls, sizeof t.walls);
-    lidded[3] = (sph_wall_segment){{0.06, 0.04, 0}, {0, 0.04, 0}, {0, -1, 0}, {0, 0, 0}, 0.01};
+    lidded[3] = (sph_wall_segment){{0.06, 0.04, 0}, {0, 0.04, 0}, {0, -1, 0}, {0, 0, 0}, 0.01, {0, 0, 0}};
     d.walls = lidded;
     d.n_walls = 4;
     d.h_over_d0 = 50.0;

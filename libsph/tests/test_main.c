@@ -72,7 +72,12 @@ const char *test_current = "";
     X(walllaw_single_particle, 0)     \
     X(walllaw_spalding, 0)            \
     X(walllaw_threads_bitwise, 0)     \
-    X(walllaw_bad_input, 0)
+    X(walllaw_bad_input, 0)           \
+    X(wall_integral_rect_fast, 0)     \
+    X(gamma_3d_quadrature, 0)         \
+    X(bad_input_3d, 0)                \
+    X(threads_bitwise_3d, 0)          \
+    X(still_tank_3d, 0)
 
 #define DECLARE(name, every_method) void test_##name(void);
 SPH_TESTS(DECLARE)

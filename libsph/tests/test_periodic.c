@@ -37,8 +37,8 @@ static void channel_init(channel *c, int nx, int ny, int copies, int walls, cons
     const double x0 = copies == 3 ? -L : 0.0, x1 = copies == 3 ? 2.0 * L : L;
     if (copies == 1) c->def.periodic_hi[0] = L;
     const sph_wall_segment ws[2] = {
-        {{x0 - 3 * h, 0, 0}, {x1 + 3 * h, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01},
-        {{x1 + 3 * h, H, 0}, {x0 - 3 * h, H, 0}, {0, -1, 0}, {0, 0, 0}, 0.01},
+        {{x0 - 3 * h, 0, 0}, {x1 + 3 * h, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01, {0, 0, 0}},
+        {{x1 + 3 * h, H, 0}, {x0 - 3 * h, H, 0}, {0, -1, 0}, {0, 0, 0}, 0.01, {0, 0, 0}},
     };
     memcpy(c->walls, ws, sizeof ws);
     c->def.walls = c->walls;

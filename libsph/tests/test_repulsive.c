@@ -11,7 +11,7 @@ void test_repulsive_potential_gives_force(void)
     const double d0 = 0.01;
     /* one fluid particle before a vertical wall x = 0 facing +x, no gravity:
      * the wall's force is the only one, and moving along x leaves eps(z) alone */
-    sph_wall_segment wall = {{0, -0.5, 0}, {0, 0.5, 0}, {1, 0, 0}, {0, 0, 0}, 0.01};
+    sph_wall_segment wall = {{0, -0.5, 0}, {0, 0.5, 0}, {1, 0, 0}, {0, 0, 0}, 0.01, {0, 0, 0}};
     double pos[2] = {0.0, 0.0031};
     sph_world_def def = sph_default_world_def();
     def.d0 = d0;
@@ -65,8 +65,8 @@ void test_repulsive_potential_gives_force(void)
 void test_repulsive_eps_z_sphysics(void)
 {
     const double d0 = 0.01;
-    sph_wall_segment walls[2] = {{{0, 0, 0}, {0.3, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01},
-                                 {{0, 0.3, 0}, {0, 0, 0}, {1, 0, 0}, {0, 0, 0}, 0.01}};
+    sph_wall_segment walls[2] = {{{0, 0, 0}, {0.3, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01, {0, 0, 0}},
+                                 {{0, 0.3, 0}, {0, 0, 0}, {1, 0, 0}, {0, 0, 0}, 0.01, {0, 0, 0}}};
     double pos[2] = {0.6 * d0, 10.2 * d0};
     sph_world_def def = sph_default_world_def();
     def.d0 = d0;
@@ -115,8 +115,8 @@ void test_repulsive_eps_z_sphysics(void)
 void test_repulsive_scale_swl(void)
 {
     const double d0 = 0.01, g = 9.81;
-    sph_wall_segment walls[2] = {{{0, 0, 0}, {0.3, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01},
-                                 {{0, 0.3, 0}, {0, 0, 0}, {1, 0, 0}, {0, 0, 0}, 0.01}};
+    sph_wall_segment walls[2] = {{{0, 0, 0}, {0.3, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01, {0, 0, 0}},
+                                 {{0, 0.3, 0}, {0, 0, 0}, {1, 0, 0}, {0, 0, 0}, 0.01, {0, 0, 0}}};
     double pos[2] = {0.6 * d0, 10.2 * d0}, vel[2] = {0.0, 0.0};
     sph_world_def def = sph_default_world_def();
     def.d0 = d0;
@@ -178,7 +178,7 @@ void test_repulsive_scale_swl(void)
 void test_repulsive_implicit_drag(void)
 {
     const double d0 = 0.01, c = 10.0, u0 = 1.0;
-    sph_wall_segment wall = {{0, -0.5, 0}, {0, 0.5, 0}, {1, 0, 0}, {0, 0, 0}, 0.01};
+    sph_wall_segment wall = {{0, -0.5, 0}, {0, 0.5, 0}, {1, 0, 0}, {0, 0, 0}, 0.01, {0, 0, 0}};
     double pos[2] = {0.3 * d0, 0.0}, vel[2] = {u0, 0.0};
     sph_world_def def = sph_default_world_def();
     def.d0 = d0;

@@ -32,9 +32,9 @@ static creep_run collapse(const char *method, const sph_param_value *pv, int npv
     const double W0 = 0.05715, d0 = W0 / NX, g = 9.81, L = 10.0 * W0;
     const double T_end = 5.0, t_end = T_end / sqrt(g / W0);
     const sph_wall_segment walls[3] = {
-        {{0, 0, 0}, {L, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01},           /* floor */
-        {{0, 2 * W0, 0}, {0, 0, 0}, {1, 0, 0}, {0, 0, 0}, 0.01},      /* upstream wall */
-        {{L, 0, 0}, {L, 2 * W0, 0}, {-1, 0, 0}, {0, 0, 0}, 0.01},     /* downstream wall */
+        {{0, 0, 0}, {L, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01, {0, 0, 0}},           /* floor */
+        {{0, 2 * W0, 0}, {0, 0, 0}, {1, 0, 0}, {0, 0, 0}, 0.01, {0, 0, 0}},      /* upstream wall */
+        {{L, 0, 0}, {L, 2 * W0, 0}, {-1, 0, 0}, {0, 0, 0}, 0.01, {0, 0, 0}},     /* downstream wall */
     };
     double pos[2 * NX * NY], rho[NX * NY];
     const double c = 10.0 * sqrt(2.0 * g * W0); /* the library's default for this column */

@@ -44,7 +44,7 @@ static int slide_with(double l, double v, double ks, int profile, double acc[2],
 {
     test_tank t;
     test_tank_init(&t, 1, 1, 0.001);
-    const sph_wall_segment floor_ = {{-1, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01};
+    const sph_wall_segment floor_ = {{-1, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 0}, 0.01, {0, 0, 0}};
     t.walls[0] = floor_;
     t.def.n_walls = 1;
     t.pos[0] = 0.0;

@@ -1,0 +1,254 @@
+/* 3D worlds: the rectangle integral of the 3D non-discrete wall against the reference one, gamma
+ * against independent quadrature, the still tank for every wall method that steps in 3D, the
+ * same bits on any number of threads and across a checkpoint, and the refusals. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cases.h"
+#include "internal.h"
+#include "test.h"
+
+void test_wall_integral_rect_fast(void)
+{
+    /* the fast rectangle integral (wall_integral3.c) against the panels of sph_wall_integral_rect,
+     * both cubic; measured worst 2.0e-12 over these 200,000 draws (WI h <= 0.7), bound 1e-11 */
+    unsigned s = 12345u;
+    double worst = 0.0;
+    for (int k = 0; k < 200000; k++) {
+        double r[5];
+        for (int j = 0; j < 5; j++) {
+            s = s * 1664525u + 1013904223u;
+            r[j] = (s >> 8) / 16777216.0;
+        }
+        const double q = 2.0 * r[0], u0 = k % 7 == 0 ? -INFINITY : -3.0 + 6.0 * r[1], u1 = u0 + 4.0 * r[2];
+        const double v0 = -3.0 + 6.0 * r[3], v1 = v0 + 4.0 * r[4];
+        const double uu1 = isfinite(u0) ? u1 : 4.0 * r[2] - 2.0;
+        const double e = fabs(sph_rect_integral(SPH_KERNEL_CUBIC, q, u0, uu1, v0, v1) -
+                              sph_wall_integral_rect(q, u0, uu1, v0, v1));
+        worst = fmax(worst, e);
+    }
+    MEASURED("fast rectangle integral, cubic: worst |error| %.3g", worst);
+    CHECK(worst < 1e-11, "worst %.3g", worst);
+    /* both kernels: the whole plane is sph_wall_integral_of (measured 1e-16), and a rectangle is
+     * the sum of its halves (measured 2e-16) */
+    const sph_kernel kernels[2] = {SPH_KERNEL_CUBIC, SPH_KERNEL_WENDLAND};
+    for (int kk = 0; kk < 2; kk++)
+        for (double q = 0.0; q < 2.0; q += 0.0625) {
+            const double whole = sph_rect_integral(kernels[kk], q, -INFINITY, INFINITY, -INFINITY, INFINITY);
+            CHECK(fabs(whole - sph_wall_integral_of(kernels[kk], 3, q)) < 1e-13, "kernel %d q %g: %.17g", kk, q,
+                  whole);
+            const double a = sph_rect_integral(kernels[kk], q, -0.3, 1.1, -1.7, 0.4);
+            const double b = sph_rect_integral(kernels[kk], q, -0.3, 0.25, -1.7, 0.4) +
+                             sph_rect_integral(kernels[kk], q, 0.25, 1.1, -1.7, 0.4);
+            CHECK(fabs(a - b) < 1e-13, "kernel %d q %g: %.17g against halves %.17g", kk, q, a, b);
+        }
+    CHECK(sph_rect_integral(SPH_KERNEL_CUBIC, 2.0, -1, 1, -1, 1) == 0.0, "beyond the support");
+    CHECK(isnan(sph_rect_integral(SPH_KERNEL_CUBIC, -0.1, -1, 1, -1, 1)), "q < 0 is NaN");
+}
+
+/* The kernel mass (cubic, h = 1) inside the fluid's region x > xa, y > ya, z > za within the support
+ * of the origin, by the midpoint rule on a cube of m^3 cells: independent of the walls' code. */
+static double mass_in_octant(double xa, double ya, double za, int m)
+{
+    const double cell = 4.0 / m;
+    double sum = 0.0;
+    for (int i = 0; i < m; i++) {
+        const double x = -2.0 + (i + 0.5) * cell;
+        if (x <= xa) continue;
+        for (int j = 0; j < m; j++) {
+            const double y = -2.0 + (j + 0.5) * cell;
+            if (y <= ya) continue;
+            for (int k = 0; k < m; k++) {
+                const double z = -2.0 + (k + 0.5) * cell;
+                if (z <= za) continue;
+                sum += sph_kernel_w(3, sqrt(x * x + y * y + z * z), 1.0);
+            }
+        }
+    }
+    return sum * cell * cell * cell;
+}
+
+void test_gamma_3d_quadrature(void)
+{
+    /* gamma at creation (the rays of wall_nondiscrete.c, initial_gamma3) in the corner of the 3D
+     * tank, against the kernel mass on the fluid side by a 240^3 midpoint rule of W itself:
+     * particles at a face, along an edge and in the corner, at 0.5 and 1.5 d0 from the walls */
+    test_tank3 t;
+    test_tank3_init(&t, 6, 6, 6, 0.01);
+    sph_world *w = test_create(&t.def);
+    if (!w) {
+        test_tank3_free(&t);
+        return;
+    }
+    const double *gamma, *x, *y, *z;
+    sph_world_field(w, SPH_FIELD_GAMMA, &gamma);
+    sph_world_field(w, SPH_FIELD_X, &x);
+    sph_world_field(w, SPH_FIELD_Y, &y);
+    sph_world_field(w, SPH_FIELD_Z, &z);
+    const double h = sph_world_h(w);
+    const int pick[][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {1, 1, 1}, {3, 3, 0}, {3, 0, 1}, {0, 3, 3}};
+    double worst = 0.0;
+    for (size_t p = 0; p < sizeof pick / sizeof pick[0]; p++) {
+        const int q = (pick[p][2] * 6 + pick[p][1]) * 6 + pick[p][0];
+        /* the fluid side of the walls x = 0, y = 0, z = 0, from the particle, in units of h
+         * (the far walls are beyond 2h for these particles) */
+        const double exact = mass_in_octant(-x[q] / h, -y[q] / h, -z[q] / h, 240);
+        worst = fmax(worst, fabs(gamma[q] - exact));
+        CHECK(fabs(gamma[q] - exact) < 2e-4, "particle (%d, %d, %d): gamma %.6f, quadrature %.6f", pick[p][0],
+              pick[p][1], pick[p][2], gamma[q], exact);
+    }
+    /* measured 6e-5: the cube's midpoint rule (its cells cut the support's sphere and the walls) */
+    MEASURED("3D gamma against the 240^3 quadrature: worst |difference| %.3g", worst);
+    sph_world_destroy(w);
+    test_tank3_free(&t);
+}
+
+typedef struct tank3_figures {
+    double p_rms;      /* RMS of (p - rho g (H - z)) / (rho g H) over the fluid, at the end */
+    double max_speed;  /* largest fluid speed at the end [m/s] */
+    int ok;
+} tank3_figures;
+
+static tank3_figures run_tank3(const char *method, int n, double until, int threads)
+{
+    tank3_figures r = {0};
+    test_tank3 t;
+    test_tank3_init(&t, 2 * n, n, n, 0.1 / n);
+    t.def.wall_method = method;
+    t.def.n_threads = threads;
+    sph_world *w = test_create(&t.def);
+    if (!w) {
+        test_tank3_free(&t);
+        return r;
+    }
+    const sph_status st = sph_world_advance(w, until, 0);
+    CHECK(st == SPH_OK, "%s: %s", method, sph_world_message(w));
+    if (st == SPH_OK) {
+        const double *z, *p;
+        sph_world_field(w, SPH_FIELD_Z, &z);
+        sph_world_field(w, SPH_FIELD_P, &p);
+        const int nf = sph_world_fluid_count(w);
+        const double rho_g = 1000.0 * 9.81, H = t.size[2];
+        double s2 = 0.0;
+        for (int i = 0; i < nf; i++) {
+            const double e = (p[i] - rho_g * (H - z[i])) / (rho_g * H);
+            s2 += e * e;
+        }
+        sph_diagnostics dg;
+        sph_world_diagnostics(w, &dg);
+        r.p_rms = sqrt(s2 / nf);
+        r.max_speed = dg.max_speed;
+        r.ok = 1;
+    }
+    sph_world_destroy(w);
+    test_tank3_free(&t);
+    return r;
+}
+
+void test_still_tank_3d(void)
+{
+    /* every wall method that steps in 3D, from the library's list: a tank 14 particles deep keeps
+     * every particle for 0.4 s and its pressure is hydrostatic (measured below) */
+    int tested = 0;
+    for (int m = 0; m < sph_wall_method_count(); m++) {
+        if (!(sph_wall_method_dims(m) & 8)) continue;
+        const char *name = sph_wall_method_name(m);
+        const tank3_figures f = run_tank3(name, 14, 0.4, 2);
+        if (!f.ok) continue;
+        tested++;
+        MEASURED("3D still tank, %s: pressure RMS %.4f of rho g H, largest speed %.3f m/s", name, f.p_rms,
+                 f.max_speed);
+        CHECK(f.p_rms < 0.05, "%s: pressure RMS %.4f of rho g H", name, f.p_rms);
+        CHECK(f.max_speed < 0.3, "%s: largest speed %.3f m/s", name, f.max_speed);
+    }
+    CHECK(tested >= 2, "only %d wall methods step in 3D", tested);
+}
+
+/* 1 and 2 threads, every 3D wall method and integrator: the same bits after 40 steps; and a
+ * checkpoint taken at step 20 continues to the same bits */
+void test_threads_bitwise_3d(void)
+{
+    for (int m = 0; m < sph_wall_method_count(); m++) {
+        if (!(sph_wall_method_dims(m) & 8)) continue;
+        for (int integ = 0; integ < 3; integ++) {
+            unsigned long long hash[2] = {0, 0};
+            for (int threads = 1; threads <= 2; threads++) {
+                test_tank3 t;
+                test_tank3_init(&t, 6, 4, 4, 0.01);
+                t.def.wall_method = sph_wall_method_name(m);
+                t.def.integrator = (sph_integrator)integ;
+                t.def.n_threads = threads;
+                t.def.xsph = integ == 0 ? 0.5 : 0.0;
+                t.def.shepard_every = integ == 1 ? 7 : 0;
+                sph_world *w = test_create(&t.def);
+                if (!w) {
+                    test_tank3_free(&t);
+                    return;
+                }
+                sph_status st = SPH_OK;
+                for (int s = 0; s < 20 && !st; s++) st = sph_world_step(w);
+                /* the checkpoint of step 20, loaded into a fresh world */
+                const size_t size = sph_world_state_size(w);
+                void *buf = malloc(size);
+                CHECK(sph_world_save_state(w, buf, size) == SPH_OK, "save");
+                for (int s = 0; s < 20 && !st; s++) st = sph_world_step(w);
+                CHECK(st == SPH_OK, "%s: %s", sph_wall_method_name(m), sph_world_message(w));
+                hash[threads - 1] = test_state_hash(w);
+                sph_world *v = test_create(&t.def);
+                if (v) {
+                    CHECK(sph_world_load_state(v, buf, size) == SPH_OK, "load: %s", sph_world_message(v));
+                    for (int s = 0; s < 20; s++) sph_world_step(v);
+                    CHECK(test_state_hash(v) == hash[threads - 1], "%s, integrator %d: the checkpoint's run differs",
+                          sph_wall_method_name(m), integ);
+                    sph_world_destroy(v);
+                }
+                free(buf);
+                sph_world_destroy(w);
+                test_tank3_free(&t);
+            }
+            CHECK(hash[0] == hash[1], "%s, integrator %d: 1 and 2 threads differ", sph_wall_method_name(m), integ);
+        }
+    }
+}
+
+/* What 3D refuses, each naming its field */
+void test_bad_input_3d(void)
+{
+    struct {
+        const char *what;
+        sph_status status;
+        const char *field;
+    } cases[] = {
+        {"repulsive", SPH_ERR_UNSUPPORTED, "def.wall_method"},
+        {"sps", SPH_ERR_UNSUPPORTED, "def.viscosity"},
+        {"dt_rule", SPH_ERR_UNSUPPORTED, "def.dt_rule"},
+        {"periodic", SPH_ERR_UNSUPPORTED, "def.periodic"},
+        {"span_zero", SPH_ERR_INVALID, "def.walls[1]"},
+        {"span_skew", SPH_ERR_INVALID, "def.walls[1]"},
+        {"normal_skew", SPH_ERR_INVALID, "def.walls[1].normal"},
+        {"span_nan", SPH_ERR_INVALID, "def.walls[1].span"},
+        {"outside", SPH_ERR_INVALID, "def.pos"},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        test_tank3 t;
+        test_tank3_init(&t, 4, 4, 4, 0.01);
+        const char *what = cases[c].what;
+        if (!strcmp(what, "repulsive")) t.def.wall_method = "repulsive";
+        if (!strcmp(what, "sps")) t.def.viscosity = SPH_VISCOSITY_LAMINAR_SPS;
+        if (!strcmp(what, "dt_rule")) t.def.dt_rule = SPH_DT_DUALSPHYSICS;
+        if (!strcmp(what, "periodic")) t.def.periodic_hi[0] = 0.04;
+        if (!strcmp(what, "span_zero")) t.walls[1].span[2] = 0.0;
+        if (!strcmp(what, "span_skew")) t.walls[1].span[1] = 0.01;
+        if (!strcmp(what, "normal_skew")) t.walls[1].normal[2] = 0.1;
+        if (!strcmp(what, "span_nan")) t.walls[1].span[0] = NAN;
+        if (!strcmp(what, "outside")) t.pos[2] = -0.001;
+        sph_world *w = NULL;
+        const sph_status st = sph_world_create(&t.def, &w);
+        CHECK(st == cases[c].status, "%s: status %d (%s)", what, (int)st, sph_world_message(w));
+        CHECK(strstr(sph_world_message(w), cases[c].field) != NULL, "%s: '%s' does not name %s", what,
+              sph_world_message(w), cases[c].field);
+        sph_world_destroy(w);
+        test_tank3_free(&t);
+    }
+}
