@@ -506,5 +506,8 @@ static inline double sph_kernel_df(sph_kernel k, double q)
  * within q h of a point per radian, in 2D; its value at q = 2 makes W integrate
  * to 1 (2 pi norm h^2 moment(2) = 1). */
 double sph_kernel_moment(sph_kernel k, double q);
+/* kernel.c: int_0^q f(p) p^2 dp, the kernel mass within q h of a point per
+ * steradian, over norm h^3, in 3D (4 pi norm h^3 moment3(2) = 1). */
+double sph_kernel_moment3(sph_kernel k, double q);
 
 #endif

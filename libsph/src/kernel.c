@@ -73,6 +73,35 @@ double sph_kernel_moment(sph_kernel k, double q)
     return 0.275 + 0.25 * (0.3 - (0.5 * t4 - 0.2 * t4 * t));
 }
 
+/* int_0^q f(p) p^2 dp (derived here, as sph_kernel_moment: the branches'
+ * antiderivatives). Cubic: q^3/3 - 0.3 q^5 + q^6/8 below q = 1; beyond, in
+ * e = 2 - p, f p^2 = e^3 (2 - e)^2 / 4 = e^3 - e^4 + e^5/4, so the moment beyond
+ * q is E^4 (1/4 - E/5 + E^2/24), E = 2 - q, and the whole support holds 1/4
+ * (4 pi sigma h^3 / 4 = 1). Wendland: f_w p^2 = p^2 - 5p^4/2 + 5p^5/2 -
+ * 15p^6/16 + p^7/8 below q = 1; beyond, (e^4/16)(5 - 2e)(2 - e)^2 =
+ * (e^4/16)(20 - 28e + 13e^2 - 2e^3), so the moment beyond q is
+ * (E^5/16)(4 - 14E/3 + 13E^2/7 - E^3/4), and the support holds 4/21
+ * (4 pi alpha h^3 4/21 = 1). As in sph_kernel_moment the part beyond q is
+ * formed in E, exact as q -> 2, so that whole - moment3 is the mass beyond q to
+ * rounding of the whole (what 1 - gamma needs); below 1 the polynomials in q do
+ * not cancel. */
+double sph_kernel_moment3(sph_kernel k, double q)
+{
+    if (k == SPH_KERNEL_WENDLAND) {
+        if (q >= 2.0) return 4.0 / 21.0;
+        if (q <= 1.0) {
+            const double q2 = q * q;
+            return q2 * q * (1.0 / 3.0 + q2 * (-0.5 + q * (5.0 / 12.0 + q * (-15.0 / 112.0 + q / 64.0))));
+        }
+        const double e = 2.0 - q, e5 = e * e * e * e * e;
+        return 4.0 / 21.0 - e5 / 16.0 * (4.0 - e * (14.0 / 3.0 - e * (13.0 / 7.0 - 0.25 * e)));
+    }
+    if (q >= 2.0) return 0.25;
+    if (q <= 1.0) return q * q * q * (1.0 / 3.0 - q * q * (0.3 - 0.125 * q));
+    const double t = 2.0 - q, t4 = t * t * t * t;
+    return 0.25 - t4 * (0.25 - t * (0.2 - t / 24.0));
+}
+
 /* Gauss-Legendre rules on [-1, 1], the non-negative half (the rules are
  * symmetric). Made once by Newton's iteration on P_n (three-term recurrence,
  * start cos(pi (i - 1/4) / (n + 1/2))) in 40-digit arithmetic, rounded to
@@ -368,12 +397,9 @@ static double rect_refine(rect_job *job, double lo, double hi, double whole, dou
            rect_refine(job, m, hi, right, diff, depth - 1);
 }
 
-double sph_wall_integral_rect(double q, double u0, double u1, double v0, double v1)
+/* The cubic spline's rectangle, 0 <= q < 2 and the bounds checked by the caller */
+static double cubic_rect(double q, double u0, double u1, double v0, double v1)
 {
-    if (isnan(q) || isnan(u0) || isnan(u1) || isnan(v0) || isnan(v1) || q < 0.0 || u0 > u1 ||
-        v0 > v1)
-        return NAN;
-    if (q >= 2.0) return 0.0;
     rect_job job;
     job.q = q;
     job.q2 = q * q;
@@ -399,4 +425,316 @@ double sph_wall_integral_rect(double q, double u0, double u1, double v0, double 
     }
     /* 3D sigma h^3 = 1/pi */
     return sum / SPH_PI;
+}
+
+/* ------------------------------------------- 3D rectangles, Wendland kernel
+ *
+ * The rectangle R = [u0,u1] x [v0,v1] (foot at the origin), clipped to the
+ * square [-c, c]^2 around the support disc, c^2 = 4 - q^2 = d2.
+ *
+ * Near the foot, by the divergence theorem (derived here): with
+ * rho^2 = u^2 + v^2, p^2 = q^2 + rho^2, M(p) = sph_kernel_moment and
+ * Phi(rho) = (M(min(p, 2)) - M(q)) / rho^2, div(x Phi) = (1/rho) d(rho^2 Phi)/drho
+ * = f_w(p), so int_R f_w dA = sum over the edges of d int_edge Phi ds, d the
+ * edge's signed distance from the foot (> 0 with the foot inside), s along the
+ * edge. Phi has no pole at rho = 0 (M(p) - M(q) = O(rho^2)): along an edge at
+ * distance a its only singularities are s = +-i D, D^2 = q^2 + a^2, and the
+ * kink (2 - p)^5 where the edge leaves the support. With the foot inside, every
+ * term is >= 0; outside, the far edges' terms outweigh the near ones', and the
+ * difference loses digits as the rectangle moves away from the foot.
+ *
+ * Away from the foot (offset from it in u or v by at least a quarter of its
+ * extent there, after clipping), the rectangle as lines (Fubini): int dv of the
+ * 2D line integral in u, which is >= 0 and accurate for any line; in v its
+ * singularities lie on the imaginary axis, at least the offset away. The
+ * quarter, measured: the edge sums lose up to 3e-15 just below it, the lines
+ * converge to 1.3e-15 from a tenth on.
+ *
+ * Every rule is fixed (no adaptive loop). Measured against long double
+ * quadrature of sph_kernel_w_of (24000 rectangles of every kind, tests and
+ * scratch): relative error <= 3.1e-15 where the value exceeds 1e-3 of the
+ * plane's, <= 2e-14 down to 1e-8 of it, <= 1.2e-15 of the plane everywhere;
+ * below 1e-8 of the plane (slivers at the support's edge) the rounding of
+ * 4 - q^2 - u^2 - v^2 in double allows about 2e-12 relative, as for the cubic
+ * spline's rectangle (1e-12 on the same sets). Cost: 0.02 (the whole support
+ * inside) to 0.8 us a call, against 7-13 us for the cubic's adaptive rule. */
+
+/* T(q) = int_q^2 f_w(p) p dp = M(2) - M(q), in the forms of sph_kernel_moment */
+static double wendland_tail(double q)
+{
+    if (q <= 1.0) return 2.0 / 7.0 - sph_kernel_moment(SPH_KERNEL_WENDLAND, q);
+    const double e = 2.0 - q, e5 = e * e * e * e * e;
+    return e5 / 16.0 * (2.0 - 1.5 * e + 2.0 / 7.0 * e * e);
+}
+
+/* 4-point Gauss-Legendre on [0, 1]: nodes (1 -+ x)/2 with
+ * x^2 = 3/7 +- (2/7) sqrt(6/5), weights (18 -+ sqrt 30)/72 (the closed forms,
+ * evaluated in 50-digit arithmetic and checked against Newton's iteration on P_4);
+ * xi[3 - i] = 1 - xi[i]. */
+static const double gl4_xi[4] = {6.94318442029737124e-02, 3.30009478207571868e-01,
+                                 6.69990521792428132e-01, 9.30568155797026288e-01};
+static const double gl4_w[4] = {1.73927422568726929e-01, 3.26072577431273071e-01,
+                                3.26072577431273071e-01, 1.73927422568726929e-01};
+
+/* Phi at rho2 = rho^2 > 0, for p = sqrt(q^2 + rho^2) <= 2 (it is then 0 beyond
+ * the support only up to rounding): M(p) - M(q) = (p - q) * mean of
+ * F(y) = y f_w(y) over [q, p], and p - q = rho^2 / (p + q), so
+ * Phi = mean F / (p + q). F has degree 6: 4-point Gauss-Legendre gives the mean
+ * exactly. With y = q + xi delta and 2 - y = (2 - p) + (1 - xi) delta,
+ * 2 - p = (d2 - rho^2) / (2 + p), f_w(y) = ((2 - y)/2)^4 (5 - 2 (2 - y)) and
+ * every factor is >= 0: nothing cancels as p -> q or p -> 2. */
+static inline double wendland_phi(double q, double q2, double d2, double rho2)
+{
+    double p = sqrt(q2 + rho2);
+    if (!(p > 0.0)) return 0.5; /* q and rho underflow: Phi(0) = f_w(0) / 2 */
+    double delta = rho2 / (p + q), ep = (d2 - rho2) / (2.0 + p), mean = 0.0;
+    for (int i = 0; i < 4; i++) {
+        double y = q + gl4_xi[i] * delta, e = ep + gl4_xi[3 - i] * delta, e2 = e * e;
+        mean += gl4_w[i] * y * e2 * e2 * (5.0 - 2.0 * e);
+    }
+    return mean / (16.0 * (p + q));
+}
+
+/* a int_lo^hi Phi(sqrt(a^2 + s^2)) ds by 16-point Gauss-Legendre */
+static double wendland_edge_gl(double q, double q2, double d2, double a, double lo, double hi)
+{
+    double m = 0.5 * (lo + hi), hw = 0.5 * (hi - lo), a2 = a * a, sum = 0.0;
+    for (int k = 0; k < 8; k++) {
+        double sp = m + hw * gl16_x[k], sm = m - hw * gl16_x[k];
+        sum += gl16_w[k] * (wendland_phi(q, q2, d2, a2 + sp * sp) + wendland_phi(q, q2, d2, a2 + sm * sm));
+    }
+    return a * hw * sum;
+}
+
+/* a int_0^t Phi ds, t > 0, while p(t) <= 1 (derived here). With
+ * p^2 = rho^2 + q^2, the even powers of M give (M_e(p) - M_e(q)) / rho^2 =
+ * 1/2 - (5/8)(p^2 + q^2) - (5/32)(p^4 + p^2 q^2 + q^4), a polynomial in s.
+ * The odd ones, p^5/2 + p^7/56: p^k / rho^2 = p^(k-2) + q^2 p^(k-2) / rho^2
+ * unrolls them to J_k = int_0^t p^k ds (k = 5, 3, 1, -1; J_k = (t p^k + k D^2
+ * J_(k-2)) / (k + 1), J_-1 = asinh(t/D)) and int ds / (p rho^2) =
+ * atan(q t / (a p)) / (a q) (differentiate to check), and their q^k / rho^2
+ * parts give atan(t/a)/a; the two atans meet as
+ * atan(t/a) - atan(q t/(a p)) = atan(a t (p - q) / (a^2 p + q t^2)) =: theta:
+ *   a int_0^t Phi ds = a [even + (J_3 + q^2 J_1 + q^4 J_-1)/2
+ *                     + (J_5 + q^2 J_3 + q^4 J_1 + q^6 J_-1)/56] - q^5 (1/2 + q^2/56) theta.
+ * Here f_w >= 3/16, so Phi >= 3/32 while its parts stay below about 1.5.
+ * The J_-1 terms carry D^2 or q^4 <= D^4 and are dropped for D < 1e-60. */
+static double wendland_edge_inner(double q, double q2, double a, double t)
+{
+    double a2 = a * a, D2 = q2 + a2, t2 = t * t, p2 = D2 + t2, p = sqrt(p2), q4 = q2 * q2;
+    double jm1 = 0.0;
+    if (D2 > 1e-120) {
+        double D = sqrt(D2);
+        jm1 = log1p((t + t2 / (p + D)) / D); /* asinh(t/D), as line_inner */
+    }
+    double j1 = 0.5 * (t * p + D2 * jm1);
+    double j3 = 0.25 * (t * p * p2 + 3.0 * D2 * j1);
+    double j5 = (t * p * p2 * p2 + 5.0 * D2 * j3) / 6.0;
+    double even = t * (0.5 - 0.625 * (D2 + q2) - (5.0 / 32.0) * (D2 * D2 + q2 * D2 + q4)) -
+                  t2 * t * (5.0 / 24.0 + (5.0 / 96.0) * (2.0 * D2 + q2)) - t2 * t2 * t / 32.0;
+    double odd = 0.5 * (j3 + q2 * j1 + q4 * jm1) + (j5 + q2 * j3 + q4 * j1 + q4 * q2 * jm1) / 56.0;
+    double g = a * (even + odd);
+    if (q > 0.0) {
+        /* atan2: no 0/0 where a^2 and t^2 underflow (theta is then below 1e-300) */
+        double theta = atan2(a * t * ((a2 + t2) / (p + q)), a2 * p + q * t2);
+        g -= q4 * q * (0.5 + q2 / 56.0) * theta;
+    }
+    return g;
+}
+
+/* a int_t0^t1 Phi ds along an edge at distance a > 0, 0 <= t0 <= t1: the
+ * inner part (p <= 1) in closed form, or by Gauss-Legendre where it starts
+ * farther out than half its length (a difference of two closed forms would
+ * cancel; the singularities s = +-iD are then at least t0 away); the rest of
+ * the support by Gauss-Legendre (there s >= sqrt(1 - D^2), or D >= 1: the
+ * rule and split of line_outer, at worst near D = 1); beyond the support
+ * Phi = T(q) / rho^2, whose integral is T(q) times the angle the part subtends. */
+static double wendland_edge_piece(double q, double q2, double d2, double tail_q, double a, double t0,
+                                  double t1)
+{
+    if (!(t0 < t1)) return 0.0;
+    double a2 = a * a, D2 = q2 + a2, sum = 0.0;
+    if (D2 < 1.0) {
+        double s_in = sqrt(1.0 - D2);
+        if (t0 < s_in) {
+            double hi = t1 < s_in ? t1 : s_in;
+            if (t0 <= 0.5 * (hi - t0)) {
+                sum = wendland_edge_inner(q, q2, a, hi) - (t0 > 0.0 ? wendland_edge_inner(q, q2, a, t0) : 0.0);
+                if (sum < 0.0) sum = 0.0; /* the integrand is >= 0 */
+            } else {
+                sum = wendland_edge_gl(q, q2, d2, a, t0, hi);
+            }
+            if (t1 <= s_in) return sum;
+            t0 = s_in;
+        }
+    }
+    double out2 = d2 - a2, s_out = out2 > 0.0 ? sqrt(out2) : 0.0;
+    if (t0 < s_out) {
+        double hi = t1 < s_out ? t1 : s_out;
+        sum += wendland_edge_gl(q, q2, d2, a, t0, hi);
+        if (t1 <= s_out) return sum;
+        t0 = s_out;
+    }
+    return sum + tail_q * atan2(a * (t1 - t0), a2 + t1 * t0);
+}
+
+/* a int_s0^s1 Phi ds, s0 <= s1, folded as line_integral (Phi is even in s):
+ * (s0, s1) -> (-s1, -s0) gives the same operations */
+static double wendland_edge(double q, double q2, double d2, double tail_q, double a, double s0, double s1)
+{
+    if (!(a > 0.0)) return 0.0;
+    if (s0 >= 0.0) return wendland_edge_piece(q, q2, d2, tail_q, a, s0, s1);
+    if (s1 <= 0.0) return wendland_edge_piece(q, q2, d2, tail_q, a, -s1, -s0);
+    double lo = -s0 < s1 ? -s0 : s1, hi = -s0 < s1 ? s1 : -s0;
+    return 2.0 * wendland_edge_piece(q, q2, d2, tail_q, a, 0.0, lo) +
+           wendland_edge_piece(q, q2, d2, tail_q, a, lo, hi);
+}
+
+/* d int_edge Phi ds for an edge at signed distance d */
+static double wendland_edge_signed(double q, double q2, double d2, double tail_q, double d, double s0, double s1)
+{
+    return d >= 0.0 ? wendland_edge(q, q2, d2, tail_q, d, s0, s1) : -wendland_edge(q, q2, d2, tail_q, -d, s0, s1);
+}
+
+/* L(v) = int_u0^u1 f_w(sqrt(q^2 + v^2 + u^2)) du, given dd2 = 4 - q^2 - v^2.
+ * A segment that lies off the line's foot by at least half its length is
+ * taken by 16-point Gauss-Legendre on its part inside the support (the
+ * integrand's branch points u = +-i sqrt(q^2 + v^2) are then at least half its
+ * length away, and f_w = (e/2)^4 (5 - 2e), e = (dd2 - u^2) / (2 + p), keeps its
+ * digits at the chord's end); line_integral's closed forms would cancel there
+ * (one short piece far out). Any other segment: line_integral. */
+static double wendland_rect_line(double q2, double v, double dd2, double u0, double u1)
+{
+    if (!(dd2 > 0.0)) return 0.0;
+    double qq2 = q2 + v * v;
+    double lo = u0 > 0.0 ? u0 : -u1, hi = u0 > 0.0 ? u1 : -u0; /* f_w is even in u */
+    if (!(lo >= 0.5 * (hi - lo))) return line_integral(SPH_KERNEL_WENDLAND, sqrt(qq2), qq2, dd2, u0, u1);
+    double chord = sqrt(dd2);
+    if (hi > chord) hi = chord;
+    if (!(lo < hi)) return 0.0;
+    double m = 0.5 * (lo + hi), hw = 0.5 * (hi - lo), sum = 0.0;
+    for (int k = 0; k < 8; k++) {
+        double sp = m + hw * gl16_x[k], sm = m - hw * gl16_x[k];
+        double ep = (dd2 - sp * sp) / (2.0 + sqrt(qq2 + sp * sp));
+        double em = (dd2 - sm * sm) / (2.0 + sqrt(qq2 + sm * sm));
+        double ep2 = ep * ep, em2 = em * em;
+        sum += gl16_w[k] * (ep2 * ep2 * (5.0 - 2.0 * ep) + em2 * em2 * (5.0 - 2.0 * em));
+    }
+    return hw * sum / 16.0;
+}
+
+/* int_lo^hi L(v) dv, 16-point Gauss-Legendre in v */
+static double wendland_lines_gl(double q2, double d2, double u0, double u1, double lo, double hi)
+{
+    double m = 0.5 * (lo + hi), hw = 0.5 * (hi - lo), sum = 0.0;
+    for (int k = 0; k < 8; k++) {
+        double vp = m + hw * gl16_x[k], vm = m - hw * gl16_x[k];
+        sum += gl16_w[k] * (wendland_rect_line(q2, vp, d2 - vp * vp, u0, u1) +
+                            wendland_rect_line(q2, vm, d2 - vm * vm, u0, u1));
+    }
+    return hw * sum;
+}
+
+/* The same in v = c - w^2: where the line's support chord ends inside [u0, u1],
+ * L ~ (c - v)^4.5 at v = c (the chord's half-length is sqrt(d2 - v^2)), which
+ * is analytic in w. dd2 = 4 - q^2 - v^2 = (d2 - c^2) + w^2 (2c - w^2) keeps its
+ * digits as v -> c (d2 - c^2 exact by fma, c = sqrt(d2) correctly rounded). */
+static double wendland_lines_root(double q2, double c, double c_res, double u0, double u1, double lo,
+                                  double hi)
+{
+    double wlo = sqrt(c - hi), whi = sqrt(c - lo);
+    double m = 0.5 * (wlo + whi), hw = 0.5 * (whi - wlo), sum = 0.0;
+    for (int k = 0; k < 8; k++) {
+        double wp = m + hw * gl16_x[k], wm = m - hw * gl16_x[k];
+        double wp2 = wp * wp, wm2 = wm * wm;
+        sum += gl16_w[k] * (2.0 * wp * wendland_rect_line(q2, c - wp2, c_res + wp2 * (2.0 * c - wp2), u0, u1) +
+                            2.0 * wm * wendland_rect_line(q2, c - wm2, c_res + wm2 * (2.0 * c - wm2), u0, u1));
+    }
+    return hw * sum;
+}
+
+/* int_v0^v1 L(v) dv for 0 <= v0 < v1 <= c, u0 < u1 in [-c, c]. Panels end where
+ * the support circle crosses the lines u = u0, u1 (v = sqrt(d2 - u^2), a kink
+ * (v_c - v)^5 of L). A panel that ends nearer c than its length has the
+ * branch point v = c close: its part above c/2 is taken in w = sqrt(c - v)
+ * (where L's other singularities, on the imaginary axis of v, stay at least
+ * 0.29 sqrt(c) from the w-interval), the part below c/2 in v (c is then at
+ * least c/2 away). */
+static double wendland_rect_lines(double q2, double d2, double u0, double u1, double v0, double v1)
+{
+    double c = sqrt(d2), c_res = fma(-c, c, d2), cut[4];
+    int nc = 0;
+    double uu[2] = {u0 * u0, u1 * u1};
+    for (int i = 0; i < 2; i++) {
+        double x = d2 - uu[i];
+        if (x > 0.0) {
+            double vc = sqrt(x);
+            if (vc > v0 && vc < v1) cut[nc++] = vc;
+        }
+    }
+    if (nc == 2 && cut[1] < cut[0]) { double t = cut[0]; cut[0] = cut[1]; cut[1] = t; }
+    double sum = 0.0, lo = v0;
+    for (int i = 0; i <= nc; i++) {
+        double hi = i < nc ? cut[i] : v1;
+        if (hi > lo) {
+            if (c - hi < hi - lo && hi > 0.5 * c) {
+                double mid = lo < 0.5 * c ? 0.5 * c : lo;
+                if (mid > lo) sum += wendland_lines_gl(q2, d2, u0, u1, lo, mid);
+                sum += wendland_lines_root(q2, c, c_res, u0, u1, mid, hi);
+            } else {
+                sum += wendland_lines_gl(q2, d2, u0, u1, lo, hi);
+            }
+        }
+        lo = hi;
+    }
+    return sum;
+}
+
+/* The Wendland rectangle, 0 <= q < 2 and the bounds checked by the caller */
+static double wendland_rect(double q, double u0, double u1, double v0, double v1)
+{
+    const double q2 = q * q, d2 = (2.0 - q) * (2.0 + q), c = sqrt(d2);
+    /* 3D alpha h^3 = 21 / (16 pi) */
+    const double norm = 21.0 / (16.0 * SPH_PI);
+    if (u0 <= -c && u1 >= c && v0 <= -c && v1 >= c) return sph_wall_integral_of(SPH_KERNEL_WENDLAND, 3, q);
+    if (u0 < -c) u0 = -c;
+    if (u1 > c) u1 = c;
+    if (v0 < -c) v0 = -c;
+    if (v1 > c) v1 = c;
+    if (!(u0 < u1) || !(v0 < v1)) return 0.0;
+    /* the offset of the rectangle from the foot in u and in v (0 if it spans it) */
+    const double off_u = u0 > 0.0 ? u0 : (u1 < 0.0 ? -u1 : 0.0);
+    const double off_v = v0 > 0.0 ? v0 : (v1 < 0.0 ? -v1 : 0.0);
+    const double ratio_u = off_u / (u1 - u0), ratio_v = off_v / (v1 - v0);
+    if (ratio_u >= 0.25 || ratio_v >= 0.25) {
+        /* lines along the direction in which the rectangle spans less of its offset */
+        if (ratio_v >= ratio_u) {
+            double lo = v0 > 0.0 ? v0 : -v1, hi = v0 > 0.0 ? v1 : -v0;
+            return norm * wendland_rect_lines(q2, d2, u0, u1, lo, hi);
+        }
+        double lo = u0 > 0.0 ? u0 : -u1, hi = u0 > 0.0 ? u1 : -u0;
+        return norm * wendland_rect_lines(q2, d2, v0, v1, lo, hi);
+    }
+    const double tail_q = wendland_tail(q);
+    /* right + left, top + bottom: a mirror or u <-> v gives the same sums */
+    double lr = wendland_edge_signed(q, q2, d2, tail_q, u1, v0, v1) +
+                wendland_edge_signed(q, q2, d2, tail_q, -u0, v0, v1);
+    double tb = wendland_edge_signed(q, q2, d2, tail_q, v1, u0, u1) +
+                wendland_edge_signed(q, q2, d2, tail_q, -v0, u0, u1);
+    return norm * (lr + tb);
+}
+
+double sph_wall_integral_rect_of(sph_kernel kernel, double q, double u0, double u1, double v0, double v1)
+{
+    if (isnan(q) || isnan(u0) || isnan(u1) || isnan(v0) || isnan(v1) || q < 0.0 || u0 > u1 ||
+        v0 > v1 || !sph_kernel_name((int)kernel))
+        return NAN;
+    if (q >= 2.0) return 0.0;
+    if (kernel == SPH_KERNEL_WENDLAND) return wendland_rect(q, u0, u1, v0, v1);
+    return cubic_rect(q, u0, u1, v0, v1);
+}
+
+double sph_wall_integral_rect(double q, double u0, double u1, double v0, double v1)
+{
+    return sph_wall_integral_rect_of(SPH_KERNEL_CUBIC, q, u0, u1, v0, v1);
 }

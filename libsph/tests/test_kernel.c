@@ -226,9 +226,10 @@ static long double rect_inner(const void *ctx, long double u)
     return ref_line(&c->rc, q * q + u * u, (2.0L - q) * (2.0L + q) - u * u, c->v0, c->v1);
 }
 
-static long double ref_rect(double q, double u0, double u1, double v0, double v1)
+/* for either kernel, mode as ref_w's */
+static long double ref_rect_of(sph_kernel kernel, int mode, double q, double u0, double u1, double v0, double v1)
 {
-    rect_ctx c = {{3, 0, 1.0, SPH_KERNEL_CUBIC}, q, v0, v1};
+    rect_ctx c = {{3, mode, 1.0, kernel}, q, v0, v1};
     long double ql = q, kinks[6];
     int nk = 0;
     double vs[3] = {0.0, v0, v1};
@@ -238,6 +239,11 @@ static long double ref_rect(double q, double u0, double u1, double v0, double v1
             if (x > 0.0L) kinks[nk++] = sqrtl(x);
         }
     return ref_outer(rect_inner, &c, q, kinks, nk, sqrtl((2.0L - ql) * (2.0L + ql)), u0, u1);
+}
+
+static long double ref_rect(double q, double u0, double u1, double v0, double v1)
+{
+    return ref_rect_of(SPH_KERNEL_CUBIC, 0, q, u0, u1, v0, v1);
 }
 
 /* the q values of the sweeps: a grid in [0, 2) and the delicate points */
@@ -878,4 +884,356 @@ void test_wendland_wall_integrals(void)
     CHECK(isnan(sph_wall_integral_segment_of((sph_kernel)5, 0.5, 0.0, 1.0)), "unknown kernel");
     CHECK(isnan(sph_wall_integral_of(wk, 2, -0.1)) && isnan(sph_wall_integral_of(wk, 1, 0.5)), "q < 0, dim 1");
     CHECK(isnan(sph_wall_integral_segment_of(wk, 0.5, 1.0, -1.0)), "u0 > u1");
+}
+
+/* --------------------------------------- 3D rectangles of either kernel */
+
+static const sph_kernel rect_kernels[2] = {SPH_KERNEL_CUBIC, SPH_KERNEL_WENDLAND};
+
+static double rect_of(sph_kernel k, double q, double u0, double u1, double v0, double v1)
+{
+    return sph_wall_integral_rect_of(k, q, u0, u1, v0, v1);
+}
+
+/* (a) A rectangle that covers the support is the plane (sph_wall_integral_of,
+ * Eq. 12 and its Wendland analogue); a half plane half of it, a quadrant a
+ * quarter. The Wendland kernel returns the plane itself once the rectangle
+ * covers the support's bounding square, so a square just inside that one
+ * (whose corners' caps beyond it are below 1e-30 of the plane) checks its
+ * edge sum. */
+void test_wall_integral_rect_of_plane(void)
+{
+    double qs[256];
+    int nq = sweep_q(qs);
+    double worst[2] = {0.0, 0.0}, worst_part[2] = {0.0, 0.0}, worst_edges = 0.0;
+    for (int k = 0; k < 2; k++) {
+        const sph_kernel K = rect_kernels[k];
+        for (int i = 0; i < nq; i++) {
+            if (K == SPH_KERNEL_CUBIC && i % 3) continue; /* its adaptive rule is slow */
+            const double q = qs[i], plane = sph_wall_integral_of(K, 3, q);
+            const double big[5][4] = {{-1e3, 1e3, -1e3, 1e3},
+                                      {-INFINITY, INFINITY, -INFINITY, INFINITY},
+                                      {-1e3, INFINITY, -INFINITY, 1e3},
+                                      {-5.0, 2.0, -2.0, 1e300},
+                                      {-1e300, 1e300, -3.0, 3.0}};
+            for (int j = 0; j < 5; j++) {
+                const double got = rect_of(K, q, big[j][0], big[j][1], big[j][2], big[j][3]);
+                const double e = rel_err(got, plane);
+                worst[k] = fmax(worst[k], e);
+                /* measured: cubic 8.8e-16, Wendland 0 (the plane itself) */
+                CHECK(e < 1e-13, "kernel %d q %.17g [%g,%g]x[%g,%g]: %.17g, plane %.17g", (int)K, q, big[j][0],
+                      big[j][1], big[j][2], big[j][3], got, plane);
+            }
+            const double parts[3] = {rect_of(K, q, 0.0, INFINITY, 0.0, INFINITY) / 0.25,
+                                     rect_of(K, q, -INFINITY, 0.0, -INFINITY, INFINITY) / 0.5,
+                                     rect_of(K, q, -INFINITY, INFINITY, 0.0, INFINITY) / 0.5};
+            for (int j = 0; j < 3; j++) {
+                worst_part[k] = fmax(worst_part[k], rel_err(parts[j], plane));
+                /* measured: cubic 8.8e-16, Wendland 3.8e-16 */
+                CHECK(rel_err(parts[j], plane) < 1e-13, "kernel %d q %.17g: quadrant or half plane %d: %.17g of %.17g",
+                      (int)K, q, j, parts[j], plane);
+            }
+            if (K == SPH_KERNEL_WENDLAND) {
+                const double s = sqrt((2.0 - q) * (2.0 + q)) * (1.0 - 1e-6);
+                const double got = rect_of(K, q, -s, s, -s, s), e = rel_err(got, plane);
+                worst_edges = fmax(worst_edges, e);
+                /* measured: 3.5e-16 */
+                CHECK(e < 1e-14, "q %.17g: square inside the support's box %.17g, plane %.17g", q, got, plane);
+            }
+        }
+    }
+    MEASURED("rectangles covering the support vs the plane: cubic worst rel %.2g, Wendland %.2g", worst[0], worst[1]);
+    MEASURED("a quadrant (x4) and half planes (x2) vs the plane: cubic worst rel %.2g, Wendland %.2g", worst_part[0],
+             worst_part[1]);
+    MEASURED("Wendland square just inside the support's box (edge sums) vs the plane: worst rel %.2g", worst_edges);
+
+    for (int k = 0; k < 2; k++) {
+        const sph_kernel K = rect_kernels[k];
+        CHECK(rect_of(K, 2.0, -1.0, 1.0, -1.0, 1.0) == 0.0 && rect_of(K, INFINITY, -1.0, 1.0, -1.0, 1.0) == 0.0,
+              "q >= 2");
+        CHECK(rect_of(K, 0.5, 2.0, 3.0, -1.0, 1.0) == 0.0, "outside the support");
+        CHECK(rect_of(K, 0.5, 0.3, 0.3, -1.0, 1.0) == 0.0 && rect_of(K, 0.5, -1.0, 1.0, 0.2, 0.2) == 0.0, "empty");
+        CHECK(rect_of(K, 0.5, -INFINITY, -INFINITY, -1.0, 1.0) == 0.0, "at -inf");
+        CHECK(isnan(rect_of(K, -0.5, -1.0, 1.0, -1.0, 1.0)), "q < 0");
+        CHECK(isnan(rect_of(K, 0.5, 1.0, -1.0, -1.0, 1.0)), "u0 > u1");
+        CHECK(isnan(rect_of(K, 0.5, -1.0, 1.0, 1.0, -1.0)), "v0 > v1");
+        CHECK(isnan(rect_of(K, NAN, -1.0, 1.0, -1.0, 1.0)), "q NaN");
+        CHECK(isnan(rect_of(K, 0.5, NAN, 1.0, -1.0, 1.0)) && isnan(rect_of(K, 0.5, -1.0, 1.0, -1.0, NAN)), "bound NaN");
+    }
+    CHECK(isnan(rect_of((sph_kernel)2, 0.5, -1.0, 1.0, -1.0, 1.0)), "unknown kernel");
+    CHECK(isnan(rect_of((sph_kernel)-1, 0.5, -1.0, 1.0, -1.0, 1.0)), "unknown kernel");
+}
+
+/* (b) Against the reference quadrature of sph_kernel_w_of itself (ref_rect_of:
+ * lines of constant u, each clipped to the support and split where r = h, 2h,
+ * graded toward the foot, all in long double): named cases of every kind, then
+ * random rectangles. */
+typedef struct rect_case {
+    double q, u0, u1, v0, v1;
+    const char *what;
+} rect_case;
+
+static const rect_case rect_cases[] = {
+    {0.5, -0.3, 0.4, -0.2, 0.5, "inside the support, foot inside"},
+    {1.2, -0.25, 0.3, 0.1, 0.4, "inside the support, foot outside"},
+    {0.8, -1.0, 1.5, -0.6, 2.5, "crossing the support's edge"},
+    {0.3, -2.5, 2.5, -0.5, 0.4, "a strip across the support"},
+    {1.0, 0.0, 0.9, 0.0, 1.3, "one corner at the foot"},
+    {0.0, 0.0, 1.0, 0.0, 1.0, "one corner at the foot, q = 0"},
+    {0.7, 0.2, 1.1, -0.4, 0.6, "foot outside, beside an edge"},
+    {0.9, 0.5, 1.4, 0.3, 1.0, "foot outside, beyond a corner"},
+    {0.4, 1.3, 1.7, 0.2, 0.5, "foot outside, far from it"},
+    {0.6, -1.5, -1.4, -0.2, 0.1, "a thin strip far out"},
+    {1e-9, -0.3, 0.5, 0.2, 0.7, "q near 0, foot outside"},
+    {1e-12, -0.6, 0.6, -0.6, 0.6, "q near 0, foot inside"},
+    {0.999999, -0.2, 0.4, 0.0, 0.5, "q near 1"},
+    {1.999, -0.03, 0.05, -0.06, 0.02, "q near 2"},
+    {1.5, -0.1, INFINITY, -INFINITY, 0.2, "infinite bounds"},
+};
+
+/* 5e-14 (where long double carries its extra digits; see reference_bound) */
+static double rect_reference_bound(void) { return reference_bound() < 1e-10 ? 5e-14 : 1e-9; }
+
+void test_wall_integral_rect_of_quadrature(void)
+{
+    gl_init();
+    double worst[2] = {0.0, 0.0}, worst_near2 = 0.0;
+    for (int k = 0; k < 2; k++) {
+        const sph_kernel K = rect_kernels[k];
+        for (size_t i = 0; i < sizeof rect_cases / sizeof rect_cases[0]; i++) {
+            const rect_case *r = &rect_cases[i];
+            const long double ref = ref_rect_of(K, 0, r->q, r->u0, r->u1, r->v0, r->v1);
+            const double got = rect_of(K, r->q, r->u0, r->u1, r->v0, r->v1), e = rel_err(got, ref);
+            worst[k] = fmax(worst[k], e);
+            /* measured: cubic 5.7e-16, Wendland 1.1e-15 */
+            CHECK(e < rect_reference_bound(), "kernel %d, %s: q %.17g [%g,%g]x[%g,%g]: %.17g, reference %.17Lg, rel %.3g",
+                  (int)K, r->what, r->q, r->u0, r->u1, r->v0, r->v1, got, ref, e);
+        }
+        /* q within 1e-5 .. 1e-9 of 2, the reference with the kernel written out in
+         * long double (ref_w mode 1); c = sqrt(4 - q^2) is the support's radius */
+        for (int j = 5; j <= 9; j += 2) {
+            const double q = 2.0 - pow(10.0, -j), c = sqrt((2.0 - q) * (2.0 + q));
+            const double rects[3][4] = {{-0.3 * c, 0.5 * c, -0.2 * c, 0.8 * c},
+                                        {0.2 * c, 0.9 * c, -2.0 * c, 2.0 * c},
+                                        {0.0, INFINITY, 0.0, 0.4 * c}};
+            for (int n = 0; n < 3; n++) {
+                const double *b = rects[n];
+                const long double ref = ref_rect_of(K, 1, q, b[0], b[1], b[2], b[3]);
+                const double got = rect_of(K, q, b[0], b[1], b[2], b[3]), e = rel_err(got, ref);
+                worst_near2 = fmax(worst_near2, e);
+                /* measured: 3.8e-16 */
+                CHECK(e < rect_reference_bound(), "kernel %d q = 2 - 1e-%d [%g,%g]x[%g,%g]: %.17g, reference %.17Lg", (int)K,
+                      j, b[0], b[1], b[2], b[3], got, ref);
+            }
+        }
+    }
+    MEASURED("3D rectangles, named cases vs quadrature of sph_kernel_w_of: cubic worst rel %.2g, Wendland %.2g", worst[0],
+             worst[1]);
+    MEASURED("3D rectangles at q = 2 - 1e-5 .. 2 - 1e-9 vs the long double kernel: worst rel %.2g", worst_near2);
+
+    /* Random rectangles in [-2.6, 2.6]^2 (their corners reach beyond the
+     * support), Wendland (the cubic's are test_wall_integral_rect_3d's). Where
+     * the rectangle holds only a sliver at the support's edge, the rounding of
+     * 4 - q^2 - u^2 - v^2 there sets the relative error (for either kernel):
+     * hence a relative bound and, separately, one against the plane. */
+    rng_state = 0x3ec8201au;
+    const sph_kernel wk = SPH_KERNEL_WENDLAND;
+    static const double fixed[] = {0.0, 1e-6, 0.01, 0.3, 0.7, 0.99, 1.0, 1.01, 1.5, 1.9, 1.999};
+    double worst_rel = 0.0, worst_abs = 0.0;
+    int count = 0;
+    for (int i = 0; i < 17; i++) {
+        const double q = i < 11 ? fixed[i] : rng_uniform(0.0, 2.0), plane = sph_wall_integral_of(wk, 3, q);
+        for (int n = 0; n < 10; n++) {
+            double a = rng_uniform(-2.6, 2.6), b = rng_uniform(-2.6, 2.6), c = rng_uniform(-2.6, 2.6),
+                   d = rng_uniform(-2.6, 2.6);
+            const double u0 = fmin(a, b), u1 = fmax(a, b), v0 = fmin(c, d), v1 = fmax(c, d);
+            const long double ref = ref_rect_of(wk, 0, q, u0, u1, v0, v1);
+            const double got = rect_of(wk, q, u0, u1, v0, v1);
+            const double e = ref == 0.0L && got == 0.0 ? 0.0 : rel_err(got, ref);
+            const double ea = (double)fabsl((long double)got - ref) / plane;
+            worst_rel = fmax(worst_rel, e);
+            worst_abs = fmax(worst_abs, ea);
+            count++;
+            /* measured: 2e-14 relative (a sliver at the support's edge), 7.4e-16 of the plane */
+            CHECK(e < 1e-10 && ea < 2e-14, "q %.17g [%.17g,%.17g]x[%.17g,%.17g]: %.17g, reference %.17Lg, rel %.3g",
+                  q, u0, u1, v0, v1, got, ref, e);
+        }
+    }
+    MEASURED("Wendland 3D rectangles vs quadrature: worst rel %.2g, worst %.2g of the plane, over %d random", worst_rel,
+             worst_abs, count);
+}
+
+/* (c) additivity and (d) symmetry: a rectangle split at a point in u or in v
+ * adds up; u -> -u and v -> -v give the same bits; u <-> v (the rectangle
+ * turned over) the same value to rounding. */
+void test_wall_integral_rect_of_symmetry(void)
+{
+    rng_state = 0xadd52010u;
+    double worst_add[2] = {0.0, 0.0}, worst_swap[2] = {0.0, 0.0};
+    int mirror_fail[2] = {0, 0};
+    for (int k = 0; k < 2; k++) {
+        const sph_kernel K = rect_kernels[k];
+        for (int i = 0; i < (K == SPH_KERNEL_CUBIC ? 60 : 400); i++) {
+            const double q = i % 5 == 0 ? pow(10.0, rng_uniform(-9.0, -1.0)) : rng_uniform(0.0, 2.0);
+            const double plane = sph_wall_integral_of(K, 3, q);
+            double a = rng_uniform(-2.6, 2.6), b = rng_uniform(-2.6, 2.6), c = rng_uniform(-2.6, 2.6),
+                   d = rng_uniform(-2.6, 2.6);
+            double u0 = fmin(a, b), u1 = fmax(a, b), v0 = fmin(c, d), v1 = fmax(c, d);
+            if (i % 7 == 1) u1 = INFINITY;
+            if (i % 11 == 2) v0 = -INFINITY;
+            const double got = rect_of(K, q, u0, u1, v0, v1);
+            /* split at a point inside, and at the foot where it lies inside */
+            const double us[2] = {isfinite(u1) ? rng_uniform(u0, u1) : u0 + 0.7, 0.0};
+            const double vs[2] = {isfinite(v0) ? rng_uniform(v0, v1) : v1 - 0.4, 0.0};
+            for (int j = 0; j < 2; j++) {
+                if (us[j] > u0 && us[j] < u1) {
+                    const double sum = rect_of(K, q, u0, us[j], v0, v1) + rect_of(K, q, us[j], u1, v0, v1);
+                    worst_add[k] = fmax(worst_add[k], fabs(sum - got) / plane);
+                    /* measured: cubic 3.2e-16, Wendland 3.8e-16 of the plane */
+                    CHECK(fabs(sum - got) < 1e-14 * plane, "kernel %d q %.17g [%g,%g,%g]x[%g,%g]: %.17g vs %.17g",
+                          (int)K, q, u0, us[j], u1, v0, v1, sum, got);
+                }
+                if (vs[j] > v0 && vs[j] < v1) {
+                    const double sum = rect_of(K, q, u0, u1, v0, vs[j]) + rect_of(K, q, u0, u1, vs[j], v1);
+                    worst_add[k] = fmax(worst_add[k], fabs(sum - got) / plane);
+                    CHECK(fabs(sum - got) < 1e-14 * plane, "kernel %d q %.17g [%g,%g]x[%g,%g,%g]: %.17g vs %.17g",
+                          (int)K, q, u0, u1, v0, vs[j], v1, sum, got);
+                }
+            }
+            const double mu = rect_of(K, q, -u1, -u0, v0, v1), mv = rect_of(K, q, u0, u1, -v1, -v0);
+            if (memcmp(&mu, &got, sizeof got) || memcmp(&mv, &got, sizeof got)) mirror_fail[k]++;
+            const double sw = rect_of(K, q, v0, v1, u0, u1);
+            worst_swap[k] = fmax(worst_swap[k], fabs(sw - got) / plane);
+            /* measured: cubic 5.6e-16, Wendland 0 (the same sums) of the plane */
+            CHECK(fabs(sw - got) < 1e-14 * plane, "kernel %d q %.17g: u <-> v %.17g vs %.17g", (int)K, q, sw, got);
+        }
+        CHECK(mirror_fail[k] == 0, "kernel %d: %d rectangles change bits under u -> -u or v -> -v", (int)K,
+              mirror_fail[k]);
+    }
+    MEASURED("3D rectangles split in two vs whole: cubic worst %.2g, Wendland %.2g of the plane", worst_add[0],
+             worst_add[1]);
+    MEASURED("3D rectangles u <-> v: cubic worst %.2g, Wendland %.2g of the plane", worst_swap[0], worst_swap[1]);
+}
+
+/* The cubic spline's rectangle did not change: sph_wall_integral_rect_of with
+ * the cubic kernel is sph_wall_integral_rect to the bit, and both give the
+ * values of the code before sph_wall_integral_rect_of existed (commit 3f6a96b,
+ * x86-64 glibc; printed with %a). Those are held to 4 units in the last place,
+ * not to the bit, because another libm may round log1p otherwise; on the
+ * machine that made them all of them agree to the bit (counted below), and a
+ * scratch comparison of 10^6 random arguments, infinite bounds among them,
+ * found no bit changed. */
+static const double rect_cubic_before[][6] = {
+        {0x0p+0, -0x1.999999999999ap-2, 0x1.ccccccccccccdp-1, -0x1.199999999999ap+0, 0x1.999999999999ap-3, 0x1.2f5245fd5f4adp-2},
+        {0x1.3333333333333p-2, -INFINITY, INFINITY, -0x1.999999999999ap-2, 0x1.ccccccccccccdp-1, 0x1.b9afcd5f1a8fap-2},
+        {0x1.6666666666666p-1, 0x0p+0, INFINITY, 0x0p+0, INFINITY, 0x1.5bce4217d284ap-4},
+        {0x1.fae147ae147aep-1, -0x1.3333333333333p-2, 0x1p-1, -0x1.199999999999ap+0, 0x1.999999999999ap-3, 0x1.ab16141d7a35cp-5},
+        {0x1p+0, 0x1.999999999999ap-2, 0x1.4cccccccccccdp+0, 0x1.999999999999ap-3, INFINITY, 0x1.834a802a297f8p-7},
+        {0x1.028f5c28f5c29p+0, -0x1.4p+1, -0x1.999999999999ap-3, 0x1.3333333333333p-2, 0x1p+1, 0x1.e09395bcac6c5p-7},
+        {0x1.8p+0, -0x1.6666666666666p-1, 0x1.6666666666666p-1, -0x1.999999999999ap-4, 0x1.3333333333333p-1, 0x1.80539afcf7531p-8},
+        {0x1.e666666666666p+0, -0x1.999999999999ap-3, 0x1.3333333333333p-2, -0x1p-1, 0x1p-1, 0x1.33a42907ec9a3p-16},
+        {0x1.ffbe76c8b4396p+0, -0x1.47ae147ae147bp-7, 0x1.999999999999ap-5, -0x1.eb851eb851eb8p-5, 0x0p+0, 0x1.7ced9ad24181p-44},
+        {0x1.0c6f7a0b5ed8dp-20, 0x1.999999999999ap-5, 0x1.999999999999ap-1, -0x1.3333333333333p-2, 0x1.3333333333333p-2, 0x1.ad5ac76e4b166p-4},
+        {0x1p-2, 0x1.3333333333333p+0, 0x1.999999999999ap+0, 0x1.999999999999ap-2, 0x1.ccccccccccccdp-1, 0x1.98b0fedfca791p-10},
+        {0x1.3333333333333p-1, -0x1.8p+0, -0x1.6666666666666p+0, -0x1.999999999999ap-3, 0x1.999999999999ap-4, 0x1.8be89abc44a3bp-13},
+        {0x1.3333333333333p+0, 0x1.999999999999ap-4, 0x1.9999b4718c345p-4, -0x1p-1, 0x1p-1, 0x1.e64831fce3ac1p-29},
+        {0x1.ccccccccccccdp-2, -0x1.f4p+9, 0x1.f4p+9, -0x1.f4p+9, 0x1.f4p+9, 0x1.0ba1cde5d180ap-1},
+        {0x1.999999999999ap-1, -0x1.999999999999ap-5, 0x1.999999999999ap-5, -0x1.999999999999ap-5, 0x1.999999999999ap-5, 0x1.60f713a30cb9p-10},
+        {0x1.b333333333333p+0, 0x0p+0, 0x1.3333333333333p-1, 0x0p+0, 0x1.3333333333333p-1, 0x1.98f4b5b31670ap-12},
+        {0x1.999999999999ap-5, -0x1p+1, 0x1p+1, 0x1p+0, 0x1.e666666666666p+0, 0x1.ab86fd608a098p-6},
+        {0x1.4cccccccccccdp+0, -0x1.ccccccccccccdp-1, -0x1.999999999999ap-3, -0x1.ccccccccccccdp-1, -0x1.999999999999ap-3, 0x1.20ad5ddb4118p-8},
+};
+
+/* distance in units of the last place (same sign, finite) */
+static double ulps_apart(double a, double b)
+{
+    if (a == b) return 0.0;
+    return fabs(a - b) / (nextafter(fmax(a, b), INFINITY) - fmax(a, b));
+}
+
+void test_wall_integral_rect_cubic_unchanged(void)
+{
+    int same = 0, n = (int)(sizeof rect_cubic_before / sizeof rect_cubic_before[0]);
+    for (int i = 0; i < n; i++) {
+        const double *r = rect_cubic_before[i];
+        const double got = sph_wall_integral_rect(r[0], r[1], r[2], r[3], r[4]);
+        if (memcmp(&got, &r[5], sizeof got) == 0) same++;
+        CHECK(ulps_apart(got, r[5]) <= 4.0, "q %a [%a,%a]x[%a,%a]: %a, before %a", r[0], r[1], r[2], r[3], r[4], got,
+              r[5]);
+    }
+    MEASURED("cubic rectangles equal to the bit to the values before sph_wall_integral_rect_of: %d of %d", same, n);
+    rng_state = 0xb17b17u;
+    int differ = 0;
+    for (int i = 0; i < 20000; i++) {
+        const double q = i % 9 == 0 ? 2.0 - rng_uniform(0.0, 0.01) : rng_uniform(0.0, 2.2);
+        double a = rng_uniform(-3.0, 3.0), b = rng_uniform(-3.0, 3.0), c = rng_uniform(-3.0, 3.0), d = rng_uniform(-3.0, 3.0);
+        if (i % 13 == 0) a = -INFINITY;
+        if (i % 17 == 0) d = INFINITY;
+        const double x = sph_wall_integral_rect(q, fmin(a, b), fmax(a, b), fmin(c, d), fmax(c, d));
+        const double y = sph_wall_integral_rect_of(SPH_KERNEL_CUBIC, q, fmin(a, b), fmax(a, b), fmin(c, d), fmax(c, d));
+        if (memcmp(&x, &y, sizeof x)) differ++;
+    }
+    CHECK(differ == 0, "%d of 20000 rectangles: sph_wall_integral_rect_of(cubic) differs from sph_wall_integral_rect",
+          differ);
+}
+
+/* (e) The kernel mass within q h, in 3D: 4 pi norm h^3 moment3(q) against a
+ * radial quadrature of sph_kernel_w_of itself, on [0, min(q, 1)] and [1, q]
+ * (20 points: exact for the polynomials of either branch), the whole support
+ * 1, and increasing. */
+void test_kernel_moment3(void)
+{
+    gl_init();
+    const double hs[2] = {1.0, 1.2 * 0.001143};
+    double worst_norm = 0.0;
+    for (int k = 0; k < 2; k++) {
+        const sph_kernel K = rect_kernels[k];
+        const double whole = sph_kernel_moment3(K, 2.0);
+        for (int ih = 0; ih < 2; ih++) {
+            const double h = hs[ih], scale = 4.0 * PI_D * sph_kernel_w_of(K, 3, 0.0, h) * h * h * h;
+            /* scale = 4 pi norm h^3 (f(0) = 1); measured: 2.2e-16 */
+            worst_norm = fmax(worst_norm, fabs(scale * whole - 1.0));
+            CHECK(fabs(scale * whole - 1.0) < 1e-14, "kernel %d h %g: 4 pi norm h^3 moment3(2) = %.17g", (int)K, h,
+                  scale * whole);
+        }
+        double worst = 0.0, prev = -1.0;
+        int decreasing = 0;
+        for (int i = 0; i <= 2000; i++) {
+            const double q = i / 1000.0, got = sph_kernel_moment3(K, q);
+            if (got < prev) decreasing++;
+            prev = got;
+            if (i % 25) continue;
+            long double ref = 0.0L; /* int_0^q r^2 W(r) dr / norm, h = 1 */
+            const double norm = sph_kernel_w_of(K, 3, 0.0, 1.0);
+            const double cut[3] = {0.0, fmin(q, 1.0), q};
+            for (int p = 0; p < 2; p++) {
+                const long double lo = cut[p], len = (long double)cut[p + 1] - cut[p];
+                for (int j = 0; j < NG && len > 0.0L; j++) {
+                    const long double r = lo + 0.5L * len * (1.0L + gl_x[j]);
+                    ref += 0.5L * len * gl_w[j] * r * r * sph_kernel_w_of(K, 3, (double)r, 1.0) / norm;
+                }
+            }
+            const double e = q == 0.0 ? fabs(got) : rel_err(got, ref);
+            worst = fmax(worst, e);
+            /* measured: 2.2e-16 (cubic), 3.6e-16 (Wendland) */
+            CHECK(e < 1e-14, "kernel %d moment3(%g) = %.17g, quadrature %.17Lg", (int)K, q, got, ref);
+        }
+        MEASURED("kernel %d moment3 vs radial quadrature of sph_kernel_w_of: worst rel %.2g", (int)K, worst);
+        CHECK(decreasing == 0, "kernel %d: moment3 decreases at %d of 2000 steps", (int)K, decreasing);
+        /* the two forms meet at q = 1; beyond 2 the whole */
+        CHECK_REL(sph_kernel_moment3(K, nextafter(1.0, 0.0)), sph_kernel_moment3(K, nextafter(1.0, 2.0)), 1e-15, 0.0);
+        CHECK(sph_kernel_moment3(K, 0.0) == 0.0 && sph_kernel_moment3(K, 3.0) == whole, "kernel %d: ends", (int)K);
+        /* the mass beyond 2 - d, whole - moment3, to rounding of the whole:
+         * cubic E^4 (1/4 - E/5 + E^2/24), Wendland (E^5/16)(4 - 14E/3 + ...) */
+        for (int j = 2; j <= 4; j++) {
+            const double d = pow(10.0, -j), beyond = whole - sph_kernel_moment3(K, 2.0 - d);
+            const double lead = K == SPH_KERNEL_CUBIC ? 0.25 * d * d * d * d : 0.25 * d * d * d * d * d;
+            /* relative to the leading term: the next order (about d) plus rounding of the whole / lead */
+            CHECK(fabs(beyond - lead) < 2.0 * d * lead + 1e-16, "kernel %d: beyond 2 - %g is %.17g, leading %.17g",
+                  (int)K, d, beyond, lead);
+        }
+    }
+    MEASURED("4 pi norm h^3 moment3(2) - 1: worst %.2g (both kernels, h = 1 and 1.2 d0)", worst_norm);
+    CHECK(sph_kernel_moment3(SPH_KERNEL_CUBIC, 2.0) == 0.25 && sph_kernel_moment3(SPH_KERNEL_WENDLAND, 2.0) == 4.0 / 21.0,
+          "whole supports 1/4 and 4/21");
 }

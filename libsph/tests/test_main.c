@@ -23,6 +23,11 @@ const char *test_current = "";
     X(wall_integral_rect_3d, 0)         \
     X(wendland_kernel, 0)               \
     X(wendland_wall_integrals, 0)       \
+    X(wall_integral_rect_of_plane, 0)   \
+    X(wall_integral_rect_of_quadrature, 0) \
+    X(wall_integral_rect_of_symmetry, 0) \
+    X(wall_integral_rect_cubic_unchanged, 0) \
+    X(kernel_moment3, 0)                \
     X(neighbours_brute_force, 0)        \
     X(grid_window, 0)                   \
     X(threads_bitwise, 1)               \

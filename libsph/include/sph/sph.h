@@ -364,5 +364,7 @@ double sph_wall_integral_of(sph_kernel kernel, int dim, double q);
 double sph_wall_integral_segment_of(sph_kernel kernel, double q, double u0, double u1);
 /* 3D: WI * h over the rectangle [u0,u1] x [v0,v1] of the plane (same units), cubic spline. */
 double sph_wall_integral_rect(double q, double u0, double u1, double v0, double v1);
+/* The same for either kernel (sph_kernel); NaN also for an unknown kernel. */
+double sph_wall_integral_rect_of(sph_kernel kernel, double q, double u0, double u1, double v0, double v1);
 
 #endif /* SPH_SPH_H */
