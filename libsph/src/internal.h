@@ -510,11 +510,11 @@ static inline double sph_kernel_df(sph_kernel k, double q)
  * within q h of a point per radian, in 2D; its value at q = 2 makes W integrate
  * to 1 (2 pi norm h^2 moment(2) = 1). */
 double sph_kernel_moment(sph_kernel k, double q);
-/* int_0^q f(p) p^2 dp: the kernel mass within q h of a point per steradian, in 3D, over norm h^3
- * (4 pi norm h^3 moment3(2) = 1) */
+/* kernel.c: int_0^q f(p) p^2 dp, the kernel mass within q h of a point per
+ * steradian, over norm h^3, in 3D (4 pi norm h^3 moment3(2) = 1). */
 double sph_kernel_moment3(sph_kernel k, double q);
 /* wall_integral3.c: WI h of either kernel over the rectangle [u0,u1] x [v0,v1] of a plane at q h
- * (units of h, from the foot of the perpendicular), as sph_wall_integral_rect, fast */
+ * (units of h, from the foot of the perpendicular), as sph_wall_integral_rect_of, fast */
 double sph_rect_integral(sph_kernel kern, double q, double u0, double u1, double v0, double v1);
 
 #endif

@@ -1,5 +1,6 @@
 /* WI over a rectangle, fast: the 3D non-discrete wall's integral (Eq. 12 over a finite face) for
- * every fluid particle near a wall, each step.
+ * every fluid particle near a wall, each step, for the cubic spline (the Wendland's edge sums of
+ * kernel.c are as fast and exact; this form takes either kernel, the Wendland within 2.3e-10).
  *
  * Derived here. In polar coordinates (rho, theta) about the foot of the perpendicular, at
  * distance q (units of h) from the plane, s^2 = q^2 + rho^2 gives s ds = rho drho, so
