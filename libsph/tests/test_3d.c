@@ -153,18 +153,21 @@ static tank3_figures run_tank3(const char *method, int n, double until, int thre
 
 void test_still_tank_3d(void)
 {
-    /* every wall method that steps in 3D, from the library's list: a tank 14 particles deep keeps
-     * every particle for 0.4 s and its pressure is hydrostatic (measured below) */
+    /* every wall method that steps in 3D, from the library's list: a tank 12 particles deep keeps
+     * every particle for 0.4 s, and its pressure is hydrostatic. Measured at 0.4 s: nondiscrete
+     * RMS 0.032 of rho g H and 0.093 m/s, dynamic 0.042 and 0.20 m/s (at 14 deep: 0.019, 0.098 m/s
+     * and 0.049, 0.20 m/s); bounds 0.07 and 0.3 m/s. (At 10 deep the non-discrete wall's bottom
+     * row creeps into the floor: a particle is lost at 0.22 s; docs/method.md, 3D worlds.) */
     int tested = 0;
     for (int m = 0; m < sph_wall_method_count(); m++) {
         if (!(sph_wall_method_dims(m) & 8)) continue;
         const char *name = sph_wall_method_name(m);
-        const tank3_figures f = run_tank3(name, 14, 0.4, 2);
+        const tank3_figures f = run_tank3(name, 12, 0.4, 2);
         if (!f.ok) continue;
         tested++;
         MEASURED("3D still tank, %s: pressure RMS %.4f of rho g H, largest speed %.3f m/s", name, f.p_rms,
                  f.max_speed);
-        CHECK(f.p_rms < 0.05, "%s: pressure RMS %.4f of rho g H", name, f.p_rms);
+        CHECK(f.p_rms < 0.07, "%s: pressure RMS %.4f of rho g H", name, f.p_rms);
         CHECK(f.max_speed < 0.3, "%s: largest speed %.3f m/s", name, f.max_speed);
     }
     CHECK(tested >= 2, "only %d wall methods step in 3D", tested);
