@@ -25,6 +25,26 @@ Layout of a case file::
     [run]                              # until [s], output intervals [steps]
     [probes]                           # where front and column height are read
     [info]                             # free-form numbers and strings (e.g. W0, n2)
+
+A 3D case says so at the top, `dim = 3` (nothing is inferred from the
+vectors: without it a case is 2D, and a 2D case's file has no `dim` key).
+Every point and vector of a 3D case then has 3 components (x, y, z), a wall
+is a rectangle with a second edge `span`, and the case gives its gravity
+(the library's default is 2D's, along -y; z up is [0, 0, -9.81])::
+
+    dim = 3
+    [solver]
+    gravity = [0.0, 0.0, -9.81]
+    [[walls]]                          # the rectangle a + s (b - a) + t span, s, t in [0, 1]
+    a = [0.0, 0.0, 0.0]                # a corner
+    b = [0.2, 0.0, 0.0]                # the end of its first edge
+    span = [0.0, 0.1, 0.0]             # its second edge, perpendicular to b - a
+    normal = [0.0, 0.0, 1.0]           # unit, perpendicular to both, into the fluid
+    [[blocks]]                         # boxes of fluid on a cubic lattice
+    lo = [0.0, 0.0, 0.0]
+    size = [0.2, 0.1, 0.1]
+
+A 3D case has no sensors yet (sphwall.probes reads the 2D kernel).
 """
 from __future__ import annotations
 
@@ -207,6 +227,22 @@ def _vector(name: str, value: Any, n: int | tuple[int, ...]) -> tuple[float, ...
     return tuple(_real(f"{name}[{k}]", x) for k, x in enumerate(value))
 
 
+def _point(name: str, value: Any, dim: int) -> tuple[float, ...]:
+    """A point or vector of a case of dimension `dim` (2 or 3 numbers); one of
+    the other dimension's length is refused with what the case's dim says."""
+    if not isinstance(value, (str, bytes)) and hasattr(value, "__len__") and len(value) == 5 - dim:
+        if dim == 3:
+            _fail(name, value, "must be a list of 3 numbers (x, y, z): the case is 3D (dim = 3)")
+        _fail(name, value, "must be a list of 2 numbers (x, y): the case is 2D (a 3D case says dim = 3)")
+    return _vector(name, value, dim)
+
+
+def _zeros_like(point: Any) -> tuple[float, ...]:
+    """Zero with as many components as `point` has (3, else 2): a default velocity."""
+    n = 3 if not isinstance(point, (str, bytes)) and hasattr(point, "__len__") and len(point) == 3 else 2
+    return (0.0,) * n
+
+
 def _choice(name: str, value: Any, choices) -> str:
     choices = list(choices)
     if value not in choices:
@@ -376,11 +412,15 @@ class Solver:
             d.wall_params = values
             d.n_wall_params = len(given)
 
-    def validate(self, prefix: str = "solver") -> None:
+    def validate(self, prefix: str = "solver", dim: int = 2) -> None:
+        """Raise ValueError naming the first bad field. dim = 3 (a 3D case) asks
+        every vector set to have 3 components and the domain box to be one in z too."""
         for f in _def_fields():
             value = getattr(self, f.name)
             if value is not None:
                 f.metadata["check"](f"{prefix}.{f.name}", value)
+                if dim == 3 and f.metadata["kind"] is _VEC3:
+                    _point(f"{prefix}.{f.name}", value, 3)
         if not isinstance(self.wall_params, dict):
             _fail(f"{prefix}.wall_params", self.wall_params, "must be a table of wall methods")
         known = wall_method_params()
@@ -395,10 +435,12 @@ class Solver:
                           f"unknown parameter of the {method} wall (its parameters: {', '.join(params) or 'none'})")
                 params[name].check(f"{prefix}.{method}.{name}", value)
         lo, hi = self.domain_lo or (0.0, 0.0), self.domain_hi or (0.0, 0.0)
-        # Both all zero (the default) is the library's automatic box; else it must be a box in x and y.
+        # Both all zero (the default) is the library's automatic box; else it must be a box in x and y (and z).
         if any(lo) or any(hi):
             if any(l >= h for l, h in zip(lo[:2], hi[:2])):
                 _fail(f"{prefix}.domain_hi", hi, f"must exceed domain_lo = {lo} in x and y")
+            if dim == 3 and not (tuple(hi) + (0.0,))[2] > (tuple(lo) + (0.0,))[2]:  # an unset side: (0, 0)
+                _fail(f"{prefix}.domain_hi", hi, f"must exceed domain_lo = {lo} in z too (the case is 3D)")
 
         plo, phi = self.periodic_lo or (0.0, 0.0), self.periodic_hi or (0.0, 0.0)
         if any(plo) or any(phi):
@@ -430,20 +472,35 @@ def _def_fields():
 
 @dataclass
 class Wall:
-    """A straight wall segment from a to b [m]; `normal` points into the fluid."""
+    """A flat wall [m]; `normal` is the unit normal from the wall into the fluid.
 
-    a: tuple[float, float]
-    b: tuple[float, float]
-    normal: tuple[float, float]
+    2D: the straight segment from a to b. 3D (a case of dim = 3): the rectangle
+    a + s (b - a) + t span, s, t in [0, 1]: a is a corner, b - a and `span` its
+    two edges, perpendicular to each other, and the normal perpendicular to both.
+    `velocity` None is at rest: zero with as many components as `a`."""
+
+    a: tuple[float, ...]
+    b: tuple[float, ...]
+    normal: tuple[float, ...]
     roughness: float = 0.01  # b of Eq. 10/14 (Table 1)
-    velocity: tuple[float, float] = (0.0, 0.0)  # [m/s]
+    velocity: tuple[float, ...] | None = None  # [m/s]
+    span: tuple[float, float, float] | None = None  # 3D only: the rectangle's second edge [m]
 
-    def validate(self, prefix: str) -> None:
-        a = _vector(f"{prefix}.a", self.a, 2)
-        b = _vector(f"{prefix}.b", self.b, 2)
-        n = _vector(f"{prefix}.normal", self.normal, 2)
+    def __post_init__(self):
+        if self.velocity is None:
+            self.velocity = _zeros_like(self.a)
+
+    def validate(self, prefix: str, dim: int = 2) -> None:
+        if dim == 3:
+            self._validate_rectangle(prefix)
+            return
+        if self.span is not None:
+            _fail(f"{prefix}.span", self.span, "is for a 3D case's rectangle (dim = 3); a 2D wall is the segment a to b")
+        a = _point(f"{prefix}.a", self.a, 2)
+        b = _point(f"{prefix}.b", self.b, 2)
+        n = _point(f"{prefix}.normal", self.normal, 2)
         _nonnegative(f"{prefix}.roughness", self.roughness)
-        _vector(f"{prefix}.velocity", self.velocity, 2)
+        _point(f"{prefix}.velocity", self.velocity, 2)
         length = math.dist(a, b)
         if length == 0:
             _fail(f"{prefix}.b", self.b, "must differ from a")
@@ -453,34 +510,76 @@ class Wall:
         if abs(tangent[0] * n[0] + tangent[1] * n[1]) > 1e-9:
             _fail(f"{prefix}.normal", self.normal, "must be perpendicular to b - a")
 
+    def _validate_rectangle(self, prefix: str) -> None:
+        # the library's own tests (world.c validate_rect), with the same tolerances
+        a = numpy.array(_point(f"{prefix}.a", self.a, 3))
+        b = numpy.array(_point(f"{prefix}.b", self.b, 3))
+        n = numpy.array(_point(f"{prefix}.normal", self.normal, 3))
+        _nonnegative(f"{prefix}.roughness", self.roughness)
+        _point(f"{prefix}.velocity", self.velocity, 3)
+        if self.span is None:
+            raise ValueError(f"{prefix}.span: missing (a 3D wall is the rectangle a + s (b - a) + t span)")
+        span = numpy.array(_point(f"{prefix}.span", self.span, 3))
+        edge = b - a
+        with numpy.errstate(over="ignore"):  # an edge whose square overflows is refused as too long, as the library does
+            l1, l2 = math.sqrt(float(edge @ edge)), math.sqrt(float(span @ span))
+        if not math.isfinite(l1):
+            _fail(f"{prefix}.b", self.b, "makes b - a too long to measure")
+        if not math.isfinite(l2):
+            _fail(f"{prefix}.span", self.span, "is too long to measure")
+        if l1 == 0:
+            _fail(f"{prefix}.b", self.b, "must differ from a (b - a is the rectangle's first edge)")
+        if l2 == 0:
+            _fail(f"{prefix}.span", self.span, "must not be zero (it is the rectangle's second edge)")
+        if abs(float(edge @ span)) > 1e-9 * l1 * l2:
+            _fail(f"{prefix}.span", self.span, f"must be perpendicular to b - a = {tuple(edge.tolist())} "
+                                               "(the rectangle's first edge)")
+        if abs(math.hypot(*n) - 1.0) > 1e-9:
+            _fail(f"{prefix}.normal", self.normal, "must be a unit vector")
+        if abs(float(edge @ n)) > 1e-9 * l1 or abs(float(span @ n)) > 1e-9 * l2:
+            _fail(f"{prefix}.normal", self.normal, "must be perpendicular to b - a and to span (the wall's plane)")
+
 
 @dataclass
 class FluidBlock:
-    """A rectangle of fluid from corner `lo` with extent `size` [m], filled on a
-    square lattice of spacing d0 at lo + (i + 1/2) d0. Density "hydrostatic" is
-    the one whose pressure is rho0 g (top - y) through the solver's equation of
-    state (rho0 + rho0 g (top - y) / c^2 for Eq. 7); "uniform" is rho0."""
+    """A rectangle (3D: a box) of fluid from corner `lo` with extent `size` [m],
+    filled on a square (cubic) lattice of spacing d0 at lo + (i + 1/2) d0.
+    Density "hydrostatic" is the one whose pressure is rho0 g (top - y) through
+    the solver's equation of state (rho0 + rho0 g (top - y) / c^2 for Eq. 7);
+    in 3D, rho0 |g| (top - r.u) along u = -g / |g|, top the block's highest
+    corner along u. "uniform" is rho0. `velocity` None is at rest."""
 
-    lo: tuple[float, float]
-    size: tuple[float, float]
-    velocity: tuple[float, float] = (0.0, 0.0)  # [m/s]
+    lo: tuple[float, ...]
+    size: tuple[float, ...]
+    velocity: tuple[float, ...] | None = None  # [m/s]
     density: str = "hydrostatic"
 
-    def validate(self, prefix: str, d0: float) -> tuple[int, int]:
-        _vector(f"{prefix}.lo", self.lo, 2)
-        size = _vector(f"{prefix}.size", self.size, 2)
-        _vector(f"{prefix}.velocity", self.velocity, 2)
+    def __post_init__(self):
+        if self.velocity is None:
+            self.velocity = _zeros_like(self.lo)
+
+    def validate(self, prefix: str, d0: float, dim: int = 2) -> tuple[int, ...]:
+        """The lattice counts along each axis; ValueError naming the field."""
+        _point(f"{prefix}.lo", self.lo, dim)
+        size = _point(f"{prefix}.size", self.size, dim)
+        _point(f"{prefix}.velocity", self.velocity, dim)
         _choice(f"{prefix}.density", self.density, ("hydrostatic", "uniform"))
         counts = []
         for k, s in enumerate(size):
             if s <= 0:
                 _fail(f"{prefix}.size[{k}]", s, "must be > 0")
             counts.append(lattice_count(f"{prefix}.size[{k}]", s, d0))
-        return counts[0], counts[1]
+        return tuple(counts)
 
     @property
     def top(self) -> float:
+        """2D: the top of the block, lo[1] + size[1] [m]."""
         return float(self.lo[1]) + float(self.size[1])
+
+    @property
+    def hi(self) -> tuple[float, ...]:
+        """The corner opposite lo, lo + size [m]."""
+        return tuple(float(l) + float(s) for l, s in zip(self.lo, self.size))
 
 
 def lattice_count(name: str, length: float, d0: float) -> int:
@@ -645,7 +744,8 @@ class Probes:
 
 @dataclass
 class Case:
-    """A 2D case: fluid blocks in a tank of walls, with solver parameters."""
+    """A case: fluid blocks in a tank of walls, with solver parameters; 2D, or
+    3D with dim = 3 (every point and vector then has 3 components, see the module)."""
 
     d0: float
     walls: list[Wall]
@@ -655,6 +755,7 @@ class Case:
     probes: Probes = field(default_factory=Probes)
     name: str = "case"
     info: dict[str, Any] = field(default_factory=dict)
+    dim: int = 2
 
     # -- checks ---------------------------------------------------------------
 
@@ -662,32 +763,39 @@ class Case:
         """Raise ValueError naming the first bad field. Runs no solver code."""
         if not isinstance(self.name, str):
             _fail("name", self.name, "must be a string")
+        if isinstance(self.dim, bool) or not isinstance(self.dim, numbers.Integral) or self.dim not in (2, 3):
+            _fail("dim", self.dim, "must be 2 or 3")
+        dim = int(self.dim)
         d0 = _positive("d0", self.d0)
         if not isinstance(self.solver, Solver):
             _fail("solver", self.solver, "must be a Solver")
-        self.solver.validate()
+        self.solver.validate(dim=dim)
+        if dim == 3 and self.solver.gravity is None:
+            raise ValueError("solver.gravity: missing; a 3D case gives its gravity (the library's default, "
+                             "(0, -9.81, 0), is 2D's y up; z up is [0.0, 0.0, -9.81])")
         self.run.validate()
+        if dim == 3:
+            for name, sensor in self.probes.sensors():
+                _fail(name, sensor, "a 3D case has no sensors yet (sphwall.probes reads the 2D kernel)")
         self.probes.validate()
         if not isinstance(self.walls, (list, tuple)):
             _fail("walls", self.walls, "must be a list")
         for k, w in enumerate(self.walls):
-            w.validate(f"walls[{k}]")
+            w.validate(f"walls[{k}]", dim)
         if not isinstance(self.blocks, (list, tuple)) or not self.blocks:
             _fail("blocks", self.blocks, "must be a non-empty list")
         boxes, total = [], 0
         for k, b in enumerate(self.blocks):
-            nx, ny = b.validate(f"blocks[{k}]", d0)
-            total += nx * ny
+            total += math.prod(b.validate(f"blocks[{k}]", d0, dim))
             if total > MAX_PARTICLES:
                 _fail(f"blocks[{k}]", b, f"brings the fluid to {total} particles, more than the library's "
                       f"{MAX_PARTICLES} (a C int)")
-            box = (float(b.lo[0]), float(b.lo[1]), float(b.lo[0]) + float(b.size[0]), b.top)
+            box = (tuple(float(x) for x in b.lo), b.hi)
             for j, other in enumerate(boxes):
                 # Overlapping blocks would put particles on top of each other.
                 # (blocks that touch to rounding, side by side, do not overlap)
                 tol = 1e-9 * d0
-                if (box[0] < other[2] - tol and other[0] < box[2] - tol and box[1] < other[3] - tol
-                        and other[1] < box[3] - tol):
+                if all(box[0][i] < other[1][i] - tol and other[0][i] < box[1][i] - tol for i in range(dim)):
                     _fail(f"blocks[{k}]", b, f"overlaps blocks[{j}]")
             boxes.append(box)
         period = self.solver.period()
@@ -699,7 +807,7 @@ class Case:
                       f"{4.0 * self.smoothing_length():.6g} m")
             tol = 1e-9 * d0
             for k, box in enumerate(boxes):
-                if box[0] < period[0] - tol or box[2] > period[1] + tol:
+                if box[0][0] < period[0] - tol or box[1][0] > period[1] + tol:
                     _fail(f"blocks[{k}]", self.blocks[k], f"runs outside the period [{period[0]:.6g}, "
                                                          f"{period[1]:.6g}) m of solver.periodic_lo/hi")
         if not isinstance(self.info, dict):
@@ -813,8 +921,26 @@ class Case:
     def gravity_magnitude(self) -> float:
         return math.hypot(*self.gravity())
 
+    def up(self) -> numpy.ndarray:
+        """The unit vector against gravity, -g / |g| (3D cases: along it the
+        fluid's height and hydrostatic pressure are measured); z for zero gravity."""
+        g = numpy.asarray(self.gravity(), float)
+        norm = math.hypot(*g)
+        return -g / norm if norm > 0 else numpy.array([0.0, 0.0, 1.0])
+
+    def _block_range(self, b: FluidBlock, up: numpy.ndarray) -> tuple[float, float]:
+        """(lowest, highest) corner of a 3D block along `up`."""
+        base = float(numpy.asarray(b.lo, float) @ up)
+        extent = numpy.asarray(b.size, float) * up
+        return base + float(extent[extent < 0].sum()), base + float(extent[extent > 0].sum())
+
     def fluid_height(self) -> float:
-        """Initial fluid height H: highest block top minus lowest block bottom [m]."""
+        """Initial fluid height H: highest block top minus lowest block bottom [m]
+        (3D: along up(), against gravity)."""
+        if self.dim == 3:
+            up = self.up()
+            ranges = [self._block_range(b, up) for b in self.blocks]
+            return max(r[1] for r in ranges) - min(r[0] for r in ranges)
         return max(b.top for b in self.blocks) - min(float(b.lo[1]) for b in self.blocks)
 
     def sound_speed(self) -> float:
@@ -826,7 +952,7 @@ class Case:
         return 10.0 * math.sqrt(2.0 * self.gravity_magnitude() * self.fluid_height())
 
     def fluid_count(self) -> int:
-        return sum(math.prod(b.validate(f"blocks[{k}]", self.d0)) for k, b in enumerate(self.blocks))
+        return sum(math.prod(b.validate(f"blocks[{k}]", self.d0, self.dim)) for k, b in enumerate(self.blocks))
 
     def density_for_pressure(self, p, rho0: float, c: float):
         """The density the solver's equation of state gives pressure p: Eq. 7,
@@ -839,11 +965,13 @@ class Case:
         return rho0 + p / (c * c)
 
     def particles(self) -> tuple[numpy.ndarray, numpy.ndarray, numpy.ndarray]:
-        """(pos, vel, rho) of the fluid: pos and vel of shape (n, 2), rho of shape (n,)."""
+        """(pos, vel, rho) of the fluid: pos and vel of shape (n, dim), rho of shape (n,)."""
         self.validate()
         d0 = float(self.d0)
         rho0 = float(self.solver.rho0 if self.solver.rho0 is not None else library_defaults()["rho0"])
         c = self.sound_speed()
+        if self.dim == 3:
+            return self._particles_3d(d0, rho0, c)
         g = -self.gravity()[1]  # the hydrostatic profile is along y
         pos, vel, rho = [], [], []
         for k, b in enumerate(self.blocks):
@@ -858,6 +986,25 @@ class Case:
                 rho.append(self.density_for_pressure(rho0 * g * (b.top - y), rho0, c))
             else:
                 rho.append(numpy.full(x.size, rho0))
+        return numpy.concatenate(pos), numpy.concatenate(vel), numpy.concatenate(rho)
+
+    def _particles_3d(self, d0: float, rho0: float, c: float):
+        up = self.up()
+        g = self.gravity_magnitude()
+        pos, vel, rho = [], [], []
+        for k, b in enumerate(self.blocks):
+            nx, ny, nz = b.validate(f"blocks[{k}]", d0, 3)
+            # x runs fastest, then y: layers of the lattice from z's bottom up.
+            kk, jj, ii = numpy.meshgrid(numpy.arange(nz), numpy.arange(ny), numpy.arange(nx), indexing="ij")
+            idx = numpy.column_stack([ii.ravel(), jj.ravel(), kk.ravel()])
+            p = numpy.asarray(b.lo, float)[None, :] + (idx + 0.5) * d0
+            pos.append(p)
+            vel.append(numpy.tile(numpy.asarray(b.velocity, dtype=float), (len(p), 1)))
+            if b.density == "hydrostatic":
+                top = self._block_range(b, up)[1]
+                rho.append(self.density_for_pressure(rho0 * g * (top - p @ up), rho0, c))
+            else:
+                rho.append(numpy.full(len(p), rho0))
         return numpy.concatenate(pos), numpy.concatenate(vel), numpy.concatenate(rho)
 
     def resolved(self) -> Case:
@@ -885,9 +1032,11 @@ class Case:
                 return [clean(v) for v in obj]
             return obj
 
+        dim = {} if self.dim == 2 else {"dim": self.dim}  # a 2D case's file has no dim: as before 3D
         return clean(
             {
                 "name": self.name,
+                **dim,
                 "d0": self.d0,
                 "info": dict(self.info),
                 "solver": dict(self.solver.items()),
@@ -931,6 +1080,7 @@ class Case:
                 _fail(key, top[key], "must be an array of tables")
         case = cls(
             name=top.get("name", "case"),
+            dim=top.get("dim", 2),
             d0=top["d0"],
             walls=[build(Wall, w, f"walls[{k}]") for k, w in enumerate(top.get("walls", []))],
             blocks=[build(FluidBlock, b, f"blocks[{k}]") for k, b in enumerate(top.get("blocks", []))],

@@ -10,9 +10,11 @@ import time
 import tomllib
 from pathlib import Path
 
+import numpy
 import tomli_w
 
 from . import builtin as builtins
+from . import builtin3d
 from .cases import INTEGRATORS, KERNELS, Case, martin_moyce, set_field
 from .checkpoint import read_checkpoint
 from .driver import Outcome, Start
@@ -24,6 +26,18 @@ from .suite import GRIDS, MAIN_METRIC, run_suite, scorecard, stored_results, sui
 from .sweep import ResultStore, SweepError, case_points, case_task, run_sweep
 
 BUILTIN = "martin-moyce"
+
+
+def builtin_cases() -> dict[str, builtins.Builtin]:
+    """Every built-in case by name: sphwall.builtin's (the suite's), then the 3D ones (sphwall.builtin3d)."""
+    return {**builtins.CASES, **builtin3d.CASES_3D}
+
+
+def _builtin(name: str) -> builtins.Builtin:
+    cases = builtin_cases()
+    if name not in cases:
+        raise ValueError(f"case = {name!r}: unknown built-in case (known: {', '.join(cases)}; or give a .toml file)")
+    return cases[name]
 
 DESCRIPTION = """\
 sphwall runs weakly compressible SPH cases over libsph and compares solid-wall
@@ -90,7 +104,8 @@ def _comma_list(text: str) -> list[str]:
 def _mm_group(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("Martin & Moyce column (CASE = martin-moyce)")
     g.add_argument("--n2", type=float, help="column height / width (default 2, or --height/--width)")
-    g.add_argument("--np", type=int, help="particles in the column, nx*ny with nx = width/d0 (paper: 2500/5000/10000)")
+    g.add_argument("--np", type=int, help="particles in the column, nx*ny with nx = width/d0 (paper: 2500/5000/10000); "
+                                          "also still-tank-3d's particles, nx*ny*nz")
     g.add_argument("--width", type=float, help="column width W0 [m] (default 0.05715)")
     g.add_argument("--height", type=float, help="column height H0 [m] (default n2*W0)")
     g.add_argument("--tank-length", type=float, help="floor length to the downstream wall [m] (default 16 W0)")
@@ -215,15 +230,17 @@ def _set_path(case: Case, dotted: str, value) -> Case:
 def make_case(args) -> Case:
     """The case named by args.case with the command line's overrides applied."""
     mm = {k: getattr(args, k) for k in ("n2", "np", "width", "height", "tank_length", "wall_height")}
-    builtin_names = [k for k in builtins.CASES if k != BUILTIN]
+    builtin_names = [k for k in builtin_cases() if k != BUILTIN]
     if args.case in builtin_names:
-        given = [k for k, v in mm.items() if v is not None]
+        takes = ("np",) if args.case in builtin3d.CASES_3D else ()  # a 3D case's particle count
+        given = [k for k, v in mm.items() if v is not None and k not in takes]
         if given:
             raise ValueError(f"--{given[0].replace('_', '-')} applies to '{BUILTIN}' only")
         kw = {key: getattr(args, flag) for flag, key in (("d0", "d0"), ("wall", "wall"), ("a", "a"), ("b", "b"),
                                                            ("integrator", "integrator"))
               if getattr(args, flag) is not None}
-        case = builtins.builtin(args.case).build(**kw)
+        kw.update({k: mm[k] for k in takes if mm[k] is not None})
+        case = _builtin(args.case).build(**kw)
     elif args.case == BUILTIN:
         kw = {k: v for k, v in mm.items() if v is not None}
         for flag, key in (("d0", "d0"), ("wall", "wall"), ("a", "a"), ("b", "b"), ("integrator", "integrator")):
@@ -235,7 +252,7 @@ def make_case(args) -> Case:
         if given:
             raise ValueError(f"--{given[0].replace('_', '-')} applies to '{BUILTIN}' only; edit the case file")
         if not args.case.endswith(".toml") and not Path(args.case).exists():
-            builtins.builtin(args.case)  # names the built-in cases
+            _builtin(args.case)  # names the built-in cases
         case = Case.load(args.case)
         if args.d0 is not None:
             case = dataclasses.replace(case, d0=args.d0)
@@ -357,12 +374,16 @@ SCORE_COLUMNS = ("metric", "value", "reference", "status", "unit", "doc")
 
 def _write_scores(sim: Simulation, folder: Path, failed: bool) -> None:
     """scores.csv of a built-in case's run, from its series.csv and final state."""
-    if sim.case is None or sim.case.info.get("case") not in builtins.CASES:
+    name = sim.case.info.get("case") if sim.case is not None else None
+    if name not in builtin_cases():
         return
     with open(folder / SERIES_NAME, newline="") as f:
         rows = list(csv.DictReader(f))
     series = {k: [float(r[k]) if r[k] not in ("", "nan") else math.nan for r in rows] for k in rows[0]}
-    scores = builtins.score(sim.case, series, sim)
+    if name in builtins.CASES:
+        scores = builtins.score(sim.case, series, sim)
+    else:
+        scores = builtin3d.CASES_3D[name].score(sim.case, {k: numpy.asarray(v) for k, v in series.items()}, sim)
     with open(folder / "scores.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(SCORE_COLUMNS)
@@ -375,8 +396,9 @@ def _write_scores(sim: Simulation, folder: Path, failed: bool) -> None:
 
 
 def cmd_cases(args) -> int:
-    width = max(len(n) for n in builtins.CASES)
-    for name, b in builtins.CASES.items():
+    cases = builtin_cases()
+    width = max(len(n) for n in cases)
+    for name, b in cases.items():
         print(f"{name:<{width}}  {b.doc}")
     return 0
 

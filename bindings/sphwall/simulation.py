@@ -78,6 +78,10 @@ class Snapshot:
     diagnostics: Diagnostics
 
 
+# What a snapshot copies by default, by dimension.
+SNAPSHOT_FIELDS = {2: ("x", "y", "vx", "vy", "rho", "p"), 3: ("x", "y", "z", "vx", "vy", "vz", "rho", "p")}
+
+
 def _keep_alive(ptr, owner):
     # A pointer into the world's memory does not keep the world alive. ffi.gc
     # returns a copy of the pointer whose (no-op) destructor holds `owner` (the
@@ -89,7 +93,7 @@ def _keep_alive(ptr, owner):
 class Simulation:
     """A libsph world built from a Case.
 
-    Particle fields (`field`, `x`, `y`, `vx`, `vy`, `rho`, `p`, `mass`) are
+    Particle fields (`field`, `x`, `y`, `z`, `vx`, `vy`, `vz`, `rho`, `p`, `mass`) are
     read-only numpy views of the world's own memory, without copies: they show
     the state after later steps too. A view is invalid once the particle count
     changes (the library may move the arrays then); `field(..., copy=True)`,
@@ -104,27 +108,33 @@ class Simulation:
             case = _with_solver(case, n_threads=n_threads)
         pos, vel, rho = case.particles()
         self.case = case
-        self._create(case.d0, pos, vel, rho, case.walls, case.solver, sound_speed=case.sound_speed())
+        self._create(case.d0, pos, vel, rho, case.walls, case.solver, sound_speed=case.sound_speed(), dim=case.dim)
 
     @classmethod
-    def from_arrays(cls, pos, *, d0: float, walls: Sequence = (), vel=None, rho=None, **solver: Any) -> Simulation:
-        """A world from raw particle arrays (pos, vel of shape (n, 2)) without a case.
+    def from_arrays(cls, pos, *, d0: float, walls: Sequence = (), vel=None, rho=None, dim: int | None = None,
+                    **solver: Any) -> Simulation:
+        """A world from raw particle arrays (pos, vel of shape (n, 2), or (n, 3)
+        for a 3D world) without a case.
 
         Nothing is checked in Python: the library validates the def and its
-        message says what is wrong. `walls` are cases.Wall objects; keywords are
+        message says what is wrong. `dim` None is 3 for positions of shape (n, 3),
+        else 2. `walls` are cases.Wall objects (in 3D with their span); keywords are
         Solver fields (None or missing: the library's default), and under a wall
         method's name a table of its parameters (repulsive={"spacing": 0.5}). Such a world
         cannot be checkpointed (a checkpoint stores the case).
         """
         self = cls.__new__(cls)
         self.case = None
-        self._create(d0, pos, vel, rho, walls, Solver.from_table(solver, prefix=""), sound_speed=None)
+        if dim is None:
+            shape = numpy.shape(pos)
+            dim = 3 if len(shape) == 2 and shape[1] == 3 else 2
+        self._create(d0, pos, vel, rho, walls, Solver.from_table(solver, prefix=""), sound_speed=None, dim=dim)
         return self
 
-    def _create(self, d0, pos, vel, rho, walls, solver: Solver, sound_speed: float | None) -> None:
+    def _create(self, d0, pos, vel, rho, walls, solver: Solver, sound_speed: float | None, dim: int = 2) -> None:
         self._world = None
         d = lib.sph_default_world_def()
-        d.dim = 2
+        d.dim = int(dim)
         d.d0 = float(d0)
         keep = []  # buffers the def points into, alive until sph_world_create has copied them
         solver.apply(d, keep)
@@ -139,16 +149,19 @@ class Simulation:
             return ffi.from_buffer("double[]", a)
 
         pos = numpy.asarray(pos, dtype=numpy.float64)
-        n = pos.shape[0] if pos.ndim == 2 else pos.size // 2
+        n = pos.shape[0] if pos.ndim == 2 else pos.size // d.dim
         d.n_particles = n
-        d.pos = doubles(pos, 2 * n)
-        d.vel = ffi.NULL if vel is None else doubles(vel, 2 * n)
+        d.pos = doubles(pos, d.dim * n)
+        d.vel = ffi.NULL if vel is None else doubles(vel, d.dim * n)
         d.rho = ffi.NULL if rho is None else doubles(rho, n)
 
         segs = ffi.new("sph_wall_segment[]", max(1, len(walls)))
         keep.append(segs)
         for k, w in enumerate(walls):
             s = segs[k]
+            if d.dim == 3:
+                _rectangle(s, w, k)
+                continue
             for j in range(2):
                 s.a[j], s.b[j] = float(w.a[j]), float(w.b[j])
                 s.normal[j], s.velocity[j] = float(w.normal[j]), float(w.velocity[j])
@@ -205,9 +218,9 @@ class Simulation:
                 callback(self)
         return taken
 
-    def snapshots(self, until: float, every: int = 1,
-                  fields: Sequence[str] = ("x", "y", "vx", "vy", "rho", "p")) -> Iterator[Snapshot]:
-        """Yield copies of the state now and after every `every` steps, up to time `until`."""
+    def snapshots(self, until: float, every: int = 1, fields: Sequence[str] | None = None) -> Iterator[Snapshot]:
+        """Yield copies of the state now and after every `every` steps, up to time `until`
+        (fields None: SNAPSHOT_FIELDS of the world's dimension, z and vz in 3D)."""
         if every < 1:
             raise ValueError(f"every = {every!r}: must be >= 1")
         yield self.snapshot(fields)
@@ -215,7 +228,10 @@ class Simulation:
             self.advance(until, every)
             yield self.snapshot(fields)
 
-    def snapshot(self, fields: Sequence[str] = ("x", "y", "vx", "vy", "rho", "p")) -> Snapshot:
+    def snapshot(self, fields: Sequence[str] | None = None) -> Snapshot:
+        """A copy of the state now (fields None: SNAPSHOT_FIELDS of the world's dimension)."""
+        if fields is None:
+            fields = SNAPSHOT_FIELDS[self.dim]
         return Snapshot(self.step_count, self.time, self.fluid_count,
                         {f: self.field(f, copy=True) for f in fields}, self.diagnostics())
 
@@ -223,7 +239,8 @@ class Simulation:
 
     def field(self, name: str, copy: bool = False) -> numpy.ndarray:
         """A field of all particles (fluid first), as a read-only view without a copy,
-        or a writable copy with copy=True. Names: FIELDS (x, y, vx, vy, rho, p, mass, ax, ay, drho ...)."""
+        or a writable copy with copy=True. Names: FIELDS (x, y, z, vx, vy, vz, rho, p, mass, ax, ay, az,
+        drho ...; z, vz and az in 3D worlds only)."""
         try:
             code = FIELDS[name]
         except KeyError:
@@ -248,11 +265,13 @@ class Simulation:
 
     x = property(lambda self: self.field("x"), doc="x of all particles [m] (view)")
     y = property(lambda self: self.field("y"), doc="y of all particles [m] (view)")
+    z = property(lambda self: self.field("z"), doc="z of all particles [m] (view; 3D worlds)")
     vx = property(lambda self: self.field("vx"), doc="x velocity [m/s] (view)")
     vy = property(lambda self: self.field("vy"), doc="y velocity [m/s] (view)")
+    vz = property(lambda self: self.field("vz"), doc="z velocity [m/s] (view; 3D worlds)")
     rho = property(lambda self: self.field("rho"), doc="density [kg/m^3] (view)")
     p = property(lambda self: self.field("p"), doc="pressure [Pa] (view)")
-    mass = property(lambda self: self.field("mass"), doc="mass [kg per unit depth] (view)")
+    mass = property(lambda self: self.field("mass"), doc="mass [kg; per unit depth in 2D] (view)")
 
     def positions(self) -> numpy.ndarray:
         """(particle_count, dim) copy of the positions."""
@@ -348,8 +367,22 @@ class Simulation:
                 f"particles, wall={self.wall_method}, t={self.time:.6g} s, step {self.step_count}>")
 
 
+def _rectangle(s, w, k: int) -> None:
+    """Fill the sph_wall_segment `s` from the 3D wall `w` (walls[k]): a, b, normal,
+    velocity and span, 3 components each."""
+    for name in ("a", "b", "normal", "velocity", "span"):
+        v = getattr(w, name)
+        if v is None or len(v) != 3:
+            # the library cannot see a missing component; a 2D wall here is the caller's mistake
+            raise ValueError(f"walls[{k}].{name} = {v!r}: a 3D world's wall needs 3 components")
+        target = getattr(s, name)
+        for j in range(3):
+            target[j] = float(v[j])
+    s.roughness = float(w.roughness)
+
+
 def _with_solver(case: Case, **changes) -> Case:
     return dataclasses.replace(case, solver=dataclasses.replace(case.solver, **changes))
 
 
-__all__ = ["Simulation", "Snapshot", "Diagnostics", "WallMethod", "wall_methods", "FIELDS"]
+__all__ = ["Simulation", "Snapshot", "Diagnostics", "WallMethod", "wall_methods", "FIELDS", "SNAPSHOT_FIELDS"]

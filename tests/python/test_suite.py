@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import sphwall
-from sphwall import builtin, cli, suite
+from sphwall import builtin, builtin3d, cli, suite
 from sphwall.cases import Case
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -20,7 +20,7 @@ if str(ROOT) not in sys.path:  # experiments/ is a package at the project root, 
 def test_cases_lists_every_builtin_one_line_each(capsys):
     assert cli.main(["cases"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert [line.split()[0] for line in lines] == list(builtin.CASES)
+    assert [line.split()[0] for line in lines] == list(builtin.CASES) + list(builtin3d.CASES_3D)
     assert all(len(line.split()) > 4 for line in lines)
 
 

@@ -1,0 +1,272 @@
+"""3D tanks: box walls, a box obstacle on the floor, and the 3D built-in cases.
+
+    sphwall run still-tank-3d --out DIR   still water in a closed 3D tank, scored (scores.csv)
+
+The 3D cases are z up (gravity (0, 0, -9.81)). A wall is a rectangle
+(sphwall.cases.Wall: corner a, edges b - a and span, normal into the fluid).
+The built-in 3D cases are listed with the 2D ones by `sphwall cases` but are
+not part of the suite (`sphwall suite`): in 3D the library runs only the wall
+methods whose sph_wall_method_dims has 3. They live here, not in
+sphwall.builtin, so that the suite's store keys (which hash builtin.py, see
+suite.scoring_code) are not changed by them.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy
+
+from . import scores as sc
+from .builtin import Builtin, _rho0, _rows_every, _solver, _with_every, gravity_at_end
+from .cases import Case, FluidBlock, Run, Wall, _fail, _nonnegative, _positive, _vector, lattice_count
+from .scores import Score, judged
+
+
+def _box(lo, hi, name_lo: str, name_hi: str) -> tuple[numpy.ndarray, numpy.ndarray]:
+    lo = numpy.array(_vector(name_lo, lo, 3))
+    hi = numpy.array(_vector(name_hi, hi, 3))
+    for k in range(3):
+        if not hi[k] > lo[k]:
+            _fail(f"{name_hi}[{k}]", float(hi[k]), f"must exceed {name_lo}[{k}] = {lo[k]:g}")
+    return lo, hi
+
+
+def _face(a, b, span, normal, roughness: float) -> Wall:
+    return Wall(a=tuple(float(x) for x in a), b=tuple(float(x) for x in b), normal=tuple(float(x) for x in normal),
+                roughness=roughness, span=tuple(float(x) for x in span))
+
+
+def _floor(x0: float, y0: float, x1: float, y1: float, z: float, roughness: float) -> Wall:
+    """The floor rectangle [x0, x1] x [y0, y1] at height z, facing up."""
+    return _face((x0, y0, z), (x1, y0, z), (0.0, y1 - y0, 0.0), (0.0, 0.0, 1.0), roughness)
+
+
+def _sides(lo, hi, roughness: float, sign: float) -> list[Wall]:
+    """The four vertical faces of the box [lo, hi]: sign +1 faces inwards, -1 outwards."""
+    (x0, y0, z0), (x1, y1, z1) = lo, hi
+    up = (0.0, 0.0, z1 - z0)
+    return [_face((x0, y0, z0), (x0, y1, z0), up, (sign, 0.0, 0.0), roughness),  # x = x0
+            _face((x1, y0, z0), (x1, y1, z0), up, (-sign, 0.0, 0.0), roughness),  # x = x1
+            _face((x0, y0, z0), (x1, y0, z0), up, (0.0, sign, 0.0), roughness),  # y = y0
+            _face((x0, y1, z0), (x1, y1, z0), up, (0.0, -sign, 0.0), roughness)]  # y = y1
+
+
+def box_walls(lo, hi, roughness: float = 0.01, open_top: bool = True) -> list[Wall]:
+    """The walls of a closed rectangular tank [lo, hi] [m], z up: the floor
+    (z = lo[2]), the sides x = lo[0], x = hi[0], y = lo[1], y = hi[1] and, unless
+    open_top, the lid (z = hi[2]), in that order; normals into the tank."""
+    lo, hi = _box(lo, hi, "lo", "hi")
+    roughness = _nonnegative("roughness", roughness)
+    walls = [_floor(lo[0], lo[1], hi[0], hi[1], lo[2], roughness)] + _sides(lo, hi, roughness, 1.0)
+    if not open_top:
+        walls.append(_face((lo[0], lo[1], hi[2]), (hi[0], lo[1], hi[2]), (0.0, hi[1] - lo[1], 0.0),
+                           (0.0, 0.0, -1.0), roughness))
+    return walls
+
+
+def obstacle_walls(lo, hi, roughness: float = 0.01) -> list[Wall]:
+    """A box obstacle [lo, hi] [m] standing on a floor at z = lo[2]: its top and
+    its four sides (x = lo[0], x = hi[0], y = lo[1], y = hi[1]), normals out of
+    the box into the fluid; no bottom face (the floor is there). Its edges are
+    convex corners of the solid, 270 degrees on the fluid's side."""
+    lo, hi = _box(lo, hi, "obstacle_lo", "obstacle_hi")
+    roughness = _nonnegative("roughness", roughness)
+    top = _face((lo[0], lo[1], hi[2]), (hi[0], lo[1], hi[2]), (0.0, hi[1] - lo[1], 0.0), (0.0, 0.0, 1.0), roughness)
+    return [top] + _sides(lo, hi, roughness, -1.0)
+
+
+def tank_with_obstacle(lo, hi, obstacle_lo, obstacle_hi, roughness: float = 0.01,
+                       open_top: bool = True) -> list[Wall]:
+    """box_walls(lo, hi) with a box obstacle [obstacle_lo, obstacle_hi] standing
+    on its floor (obstacle_lo[2] = lo[2]), its footprint inside the floor and its
+    top below hi[2]. The floor is split into the four rectangles around the
+    footprint (no wall under the obstacle, inside the solid), then come the
+    tank's sides (and lid) and the obstacle's five faces (obstacle_walls)."""
+    lo, hi = _box(lo, hi, "lo", "hi")
+    olo, ohi = _box(obstacle_lo, obstacle_hi, "obstacle_lo", "obstacle_hi")
+    if olo[2] != lo[2]:
+        _fail("obstacle_lo[2]", float(olo[2]), f"must be the floor's z = {lo[2]:g} (the obstacle stands on it)")
+    for k in range(2):
+        if not lo[k] < olo[k]:
+            _fail(f"obstacle_lo[{k}]", float(olo[k]), f"must be inside the tank, > lo[{k}] = {lo[k]:g}")
+        if not ohi[k] < hi[k]:
+            _fail(f"obstacle_hi[{k}]", float(ohi[k]), f"must be inside the tank, < hi[{k}] = {hi[k]:g}")
+    if not ohi[2] < hi[2]:
+        _fail("obstacle_hi[2]", float(ohi[2]), f"must be below the tank's top hi[2] = {hi[2]:g}")
+    tank = box_walls(lo, hi, roughness, open_top)
+    r = tank[0].roughness
+    z = lo[2]
+    floor = [_floor(lo[0], lo[1], olo[0], hi[1], z, r),  # x < obstacle, the tank's whole width
+             _floor(ohi[0], lo[1], hi[0], hi[1], z, r),  # x > obstacle
+             _floor(olo[0], lo[1], ohi[0], olo[1], z, r),  # beside it, y < obstacle
+             _floor(olo[0], ohi[1], ohi[0], hi[1], z, r)]  # y > obstacle
+    return floor + tank[1:] + obstacle_walls(olo, ohi, r)
+
+
+def fill_around_box(lo, hi, obstacle_lo, obstacle_hi, d0: float, density: str = "hydrostatic") -> list[FluidBlock]:
+    """Water filling the box [lo, hi] [m] less a box obstacle [obstacle_lo,
+    obstacle_hi] standing on its floor, as fluid blocks on the one lattice
+    lo + (i + 1/2) d0: the slabs either side of it in x (whole width), either
+    side of it in y (between those), and the block over it when the water is
+    deeper than the obstacle. The obstacle's sides must lie on lattice lines
+    (lo + k d0) so that the first rows sit d0/2 from its faces."""
+    lo, hi = _box(lo, hi, "lo", "hi")
+    olo, ohi = _box(obstacle_lo, obstacle_hi, "obstacle_lo", "obstacle_hi")
+    d0 = _positive("d0", d0)
+    for k in range(3):
+        lattice_count(f"hi[{k}] - lo[{k}]", float(hi[k] - lo[k]), d0)
+        if k < 2:
+            lattice_count(f"obstacle_lo[{k}] - lo[{k}]", float(olo[k] - lo[k]), d0)
+            lattice_count(f"hi[{k}] - obstacle_hi[{k}]", float(hi[k] - ohi[k]), d0)
+    if olo[2] != lo[2]:
+        _fail("obstacle_lo[2]", float(olo[2]), f"must be the water's bottom z = {lo[2]:g}")
+
+    def block(a, b):
+        return FluidBlock(lo=tuple(float(x) for x in a), size=tuple(float(y - x) for x, y in zip(a, b)),
+                          density=density)
+
+    (x0, y0, z0), (x1, y1, z1) = lo, hi
+    (ox0, oy0, _), (ox1, oy1, oz1) = olo, ohi
+    blocks = [block((x0, y0, z0), (ox0, y1, z1)), block((ox1, y0, z0), (x1, y1, z1)),
+              block((ox0, y0, z0), (ox1, oy0, z1)), block((ox0, oy1, z0), (ox1, y1, z1))]
+    if oz1 < z1:
+        lattice_count("obstacle_hi[2] - lo[2]", float(oz1 - z0), d0)
+        blocks.append(block((ox0, oy0, oz1), (ox1, oy1, z1)))
+    return blocks
+
+
+def _rectangle_distances(case: Case, pos: numpy.ndarray) -> tuple[numpy.ndarray, numpy.ndarray]:
+    """(n_walls, n) distances of the points to each wall's rectangle and their
+    signed distances from its plane along its normal."""
+    dist, side = [], []
+    for w in case.walls:
+        a, n = numpy.asarray(w.a, float), numpy.asarray(w.normal, float)
+        e1, e2 = numpy.asarray(w.b, float) - a, numpy.asarray(w.span, float)
+        r = pos - a
+        s = numpy.clip(r @ e1 / (e1 @ e1), 0.0, 1.0)
+        t = numpy.clip(r @ e2 / (e2 @ e2), 0.0, 1.0)  # the edges are perpendicular: the nearest point
+        dist.append(numpy.linalg.norm(r - s[:, None] * e1 - t[:, None] * e2, axis=1))
+        side.append(r @ n)
+    return numpy.array(dist), numpy.array(side)
+
+
+def wall_distance_3d(case: Case, pos) -> numpy.ndarray:
+    """Each point's distance to the nearest wall rectangle of a 3D case [m]."""
+    pos = numpy.atleast_2d(numpy.asarray(pos, float))
+    if not case.walls:
+        return numpy.full(len(pos), numpy.inf)
+    return _rectangle_distances(case, pos)[0].min(axis=0)
+
+
+def lost_particles_3d(case: Case, pos) -> int:
+    """Points (n, 3) behind the walls of a 3D case, or not finite: as the library
+    tells a particle that crossed (world.c sph_point_behind_walls3), in front
+    of every wall's plane is in, else behind every nearest rectangle is out."""
+    pos = numpy.atleast_2d(numpy.asarray(pos, float))
+    bad = ~numpy.isfinite(pos).all(axis=1)
+    if not case.walls:
+        return int(bad.sum())
+    dist, side = _rectangle_distances(case, numpy.where(bad[:, None], 0.0, pos))
+    best = dist.min(axis=0)
+    nearest = dist <= best + 1e-12 * (best + case.smoothing_length())
+    behind = ~(side > 0.0).all(axis=0) & ((side <= 0.0) | ~nearest).all(axis=0)
+    return int((bad | behind).sum())
+
+
+# ----------------------------------------------------------------------------
+# still tank 3D
+
+
+TANK3D_SIZE = (0.2, 0.1, 0.1)  # [m]: the water, length (x) x width (y) x depth (z)
+
+
+def still_tank_3d(d0: float | None = None, wall: str = "nondiscrete", until: float | None = None, *,
+                  np: int | None = None, length: float = TANK3D_SIZE[0], width: float = TANK3D_SIZE[1],
+                  depth: float = TANK3D_SIZE[2], wall_height: float | None = None, a: float | None = None,
+                  b: float = 0.01, integrator: str | None = None, **solver: Any) -> Case:
+    """Still water in a closed 3D tank: length x width x depth (0.2 m x 0.1 m x
+    0.1 m, x, y, z) filling the floor of a tank of five walls (box_walls: floor
+    and four sides wall_height = 1.5 depth tall, no lid), gravity (0, 0, -9.81),
+    hydrostatic density from the start (no ramp), d0 = 0.01 m (10 across the
+    depth, 2,000 particles), 0.5 s. Give `np` (particles, nx ny nz on a cubic
+    lattice) instead of d0 to set it by count. Reference p = rho0 g (H - z).
+    Metrics (at the end, information only): the RMS pressure error over the
+    fluid and over the fluid within 3 d0 of a wall, as fractions of rho0 g H;
+    p_floor, the mean pressure of the bottom layer (z < d0) against the mean
+    of rho0 g (H - z) over it, less 1; the kinetic energy per unit mass and
+    the largest speed (all of it spurious); particles lost (behind a wall)."""
+    L, W, H = _positive("length", length), _positive("width", width), _positive("depth", depth)
+    if np is not None:
+        if isinstance(np, bool) or not isinstance(np, int) or np < 1:
+            _fail("np", np, "must be a whole number >= 1")
+        d = (L * W * H / np) ** (1.0 / 3.0)
+        counts = [s / d for s in (L, W, H)]
+        if any(abs(c - round(c)) > 1e-6 * c for c in counts) or math.prod(round(c) for c in counts) != np:
+            _fail("np", np, f"does not fill {L:g} m x {W:g} m x {H:g} m on a cubic lattice (L/d0, W/d0, H/d0 = "
+                            f"{', '.join(f'{c:.6g}' for c in counts)} must be whole)")
+        if d0 is not None and abs(_positive("d0", d0) - d) > 1e-9 * d:
+            _fail("d0", d0, f"contradicts np = {np} (which gives d0 = {d!r})")
+        d0 = H / round(H / d)  # exact for the depth, where the pressure is read
+    d0 = 0.01 if d0 is None else _positive("d0", d0)
+    until = 0.5 if until is None else until
+    Hw = 1.5 * H if wall_height is None else _positive("wall_height", wall_height)
+    if Hw < H:
+        _fail("wall_height", wall_height, f"must be at least the water depth {H:g} m")
+    solver = {"gravity": (0.0, 0.0, -9.81), **solver}
+    case = Case(name="still-tank-3d", dim=3, d0=d0, walls=box_walls((0.0, 0.0, 0.0), (L, W, Hw), b),
+                blocks=[FluidBlock(lo=(0.0, 0.0, 0.0), size=(L, W, H))],
+                solver=_solver(wall, a, integrator, solver), run=Run(until=until, every=100),
+                info={"case": "still-tank-3d", "length": L, "width": W, "depth": H})
+    case.validate()
+    case.info["np"] = case.fluid_count()  # what the lattice holds, for the file's reader
+    return _with_every(case, _rows_every(case, 0.01))
+
+
+def floor_layer_pressure(case: Case, z, p, g: float | None = None) -> tuple[float, float]:
+    """(mean p, mean rho0 g (H - z)) over the fluid of the bottom layer, z < d0 [Pa]
+    (the floor at z = 0, H = info.depth; g None: the case's |g| at full strength);
+    (nan, rho0 g H) when no particle is in that layer."""
+    z, p = numpy.asarray(z, float), numpy.asarray(p, float)
+    layer = z < float(case.d0)
+    H, rho0 = float(case.info["depth"]), _rho0(case)
+    g = case.gravity_magnitude() if g is None else g
+    if not layer.any():
+        return math.nan, rho0 * g * H
+    return float(p[layer].mean()), float(numpy.mean(rho0 * g * (H - z[layer])))
+
+
+def score_still_tank_3d(case: Case, series: dict, sim) -> list[Score]:
+    H, g, rho0 = float(case.info["depth"]), gravity_at_end(case, series), _rho0(case)
+    nf = sim.fluid_count
+    pos = numpy.column_stack([sim.field(k)[:nf] for k in ("x", "y", "z")])
+    p = sim.field("p")[:nf]
+    near = wall_distance_3d(case, pos) < 3.0 * float(case.d0)
+    rms, rms_wall = sc.hydrostatic_errors(pos[:, 2], p, near, rho0, g, H)
+    measured, expected = floor_layer_pressure(case, pos[:, 2], p, g)
+    mass = float(numpy.sum(sim.field("mass")[:nf]))
+    return [
+        judged("p_rms", rms, 0.0, None, "rho g H", "RMS of p - rho0 g (H - z) over the fluid at the end, / rho0 g H"),
+        judged("p_rms_wall", rms_wall, 0.0, None, "rho g H", "the same over the fluid within 3 d0 of a wall"),
+        judged("p_floor", measured / expected - 1.0, 0.0, None, "",
+               "mean p of the bottom layer (z < d0) / the mean of rho0 g (H - z) over it, less 1, at the end"),
+        judged("kinetic", float(series["kinetic"][-1]) / mass, 0.0, None, "J/kg",
+               "kinetic energy per unit mass at the end (spurious)"),
+        judged("max_speed", float(numpy.max(series["max_speed"])), 0.0, None, "m/s",
+               "largest fluid speed at any row (spurious)"),
+        judged("lost", float(lost_particles_3d(case, pos)), 0.0, None, "particles",
+               "fluid particles behind a wall at the end"),
+    ]
+
+
+# ----------------------------------------------------------------------------
+# the registry (beside sphwall.builtin.CASES; not in the suite: no grids)
+
+
+CASES_3D: dict[str, Builtin] = {
+    b.name: b for b in [
+        Builtin("still-tank-3d", "still water 0.2 m x 0.1 m x 0.1 m deep in a 3D tank for 0.5 s (z up): pressure "
+                "against rho g (H - z), at the floor too, spurious kinetic energy, particles lost",
+                still_tank_3d, score_still_tank_3d, TANK3D_SIZE[2], {}),
+    ]
+}

@@ -1,0 +1,317 @@
+"""3D cases: the case file, validation, the lattice, the tank helpers, worlds and a short still-tank run."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import sphwall
+from sphwall import Case, FluidBlock, Simulation, Wall, lib
+from sphwall.builtin3d import (box_walls, fill_around_box, floor_layer_pressure, lost_particles_3d, obstacle_walls,
+                               still_tank_3d, tank_with_obstacle)
+from sphwall.cases import PressureSensor, Probes, Solver
+
+from conftest import small_column
+
+G3 = (0.0, 0.0, -9.81)
+FLOOR = dict(a=(0.0, 0.0, 0.0), b=(0.2, 0.0, 0.0), span=(0.0, 0.1, 0.0), normal=(0.0, 0.0, 1.0))
+
+
+def tank3d(**solver) -> Case:
+    """Water 0.1 x 0.05 x 0.05 m at d0 = 0.01 m (250 particles) in an open box tank."""
+    return Case(dim=3, d0=0.01, walls=box_walls((0.0, 0.0, 0.0), (0.1, 0.05, 0.1)),
+                blocks=[FluidBlock(lo=(0.0, 0.0, 0.0), size=(0.1, 0.05, 0.05))],
+                solver=Solver.from_table({"gravity": G3, "n_threads": 1, **solver}, prefix=""))
+
+
+def with_wall(case: Case, **changes) -> Case:
+    return dataclasses.replace(case, walls=[dataclasses.replace(case.walls[0], **changes)] + case.walls[1:])
+
+
+def with_block(case: Case, **changes) -> Case:
+    return dataclasses.replace(case, blocks=[dataclasses.replace(case.blocks[0], **changes)])
+
+
+def methods_with_dims():
+    names = sphwall.wall_method_names()
+    return {name: lib.sph_wall_method_dims(i) for i, name in enumerate(names)}
+
+
+# ----------------------------------------------------------------------------
+# the case file
+
+
+def test_a_3d_case_round_trips_through_toml(tmp_path):
+    case = still_tank_3d(np=1024)
+    text = case.to_toml()
+    assert text.startswith('name = "still-tank-3d"\ndim = 3\n')
+    assert "span = [0.0, 0.1, 0.0]" in text and "gravity = [0.0, 0.0, -9.81]" in text
+    case.save(tmp_path / "c.toml")
+    back = Case.load(tmp_path / "c.toml")
+    assert back == case and back.to_toml() == text
+    assert back.dim == 3 and back.walls[0].span == (0.0, 0.1, 0.0) and back.walls[0].velocity == (0.0, 0.0, 0.0)
+    # a wall or block without a velocity is at rest, in 3 components
+    data = case.to_dict()
+    for table in data["walls"] + data["blocks"]:
+        del table["velocity"]
+    again = Case.from_dict(data)
+    assert again == case
+
+
+def test_a_2d_case_file_is_as_before():
+    # no dim key, and the walls' and blocks' velocities written as 2 components as always
+    case = small_column()
+    data = case.to_dict()
+    assert "dim" not in data and case.dim == 2
+    assert all(w["velocity"] == [0.0, 0.0] and "span" not in w for w in data["walls"])
+    assert data["blocks"][0]["velocity"] == [0.0, 0.0]
+    assert Case.from_toml(case.to_toml()).to_toml() == case.to_toml()
+    assert Case.from_toml("dim = 2\n" + case.to_toml()) == case  # dim = 2 said is the same case
+
+
+def test_a_3d_file_without_dim_is_refused_naming_the_field():
+    text = still_tank_3d().to_toml().replace("dim = 3\n", "")
+    with pytest.raises(ValueError, match=r"walls\[0\]\.span = .*is for a 3D case's rectangle \(dim = 3\)"):
+        Case.from_toml(text)
+    no_span = text.replace("span = [0.0, 0.1, 0.0]\n", "", 1)
+    with pytest.raises(ValueError, match=r"walls\[0\]\.a = .*list of 2 numbers \(x, y\): the case is 2D "
+                                         r"\(a 3D case says dim = 3\)"):
+        Case.from_toml(no_span)
+
+
+# ----------------------------------------------------------------------------
+# validation: each message names the field
+
+
+@pytest.mark.parametrize("edit, field, why", [
+    (lambda c: with_wall(c, span=(0.01, 0.05, 0.0)), r"walls\[0\]\.span", "must be perpendicular to b - a"),
+    (lambda c: with_wall(c, span=(0.0, 0.0, 0.0)), r"walls\[0\]\.span", "must not be zero"),
+    (lambda c: with_wall(c, span=None), r"walls\[0\]\.span", "missing"),
+    (lambda c: with_wall(c, span=(0.0, 0.1)), r"walls\[0\]\.span", r"3 numbers \(x, y, z\): the case is 3D"),
+    (lambda c: with_wall(c, b=(0.0, 0.0, 0.0)), r"walls\[0\]\.b", "must differ from a"),
+    (lambda c: with_wall(c, normal=(0.0, 0.6, 0.8)), r"walls\[0\]\.normal", "perpendicular to b - a and to span"),
+    (lambda c: with_wall(c, normal=(0.0, 0.0, 2.0)), r"walls\[0\]\.normal", "unit vector"),
+    (lambda c: with_wall(c, a=(0.0, 0.0)), r"walls\[0\]\.a", r"3 numbers \(x, y, z\): the case is 3D \(dim = 3\)"),
+    (lambda c: with_wall(c, normal=(0.0, 1.0)), r"walls\[0\]\.normal", "the case is 3D"),
+    (lambda c: with_wall(c, velocity=(0.0, 0.0)), r"walls\[0\]\.velocity", "the case is 3D"),
+    (lambda c: with_wall(c, roughness=-1.0), r"walls\[0\]\.roughness", ">= 0"),
+    (lambda c: with_block(c, lo=(0.0, 0.0)), r"blocks\[0\]\.lo", "the case is 3D"),
+    (lambda c: with_block(c, size=(0.1, 0.05)), r"blocks\[0\]\.size", "the case is 3D"),
+    (lambda c: with_block(c, velocity=(1.0, 0.0)), r"blocks\[0\]\.velocity", "the case is 3D"),
+    (lambda c: with_block(c, size=(0.1, 0.05, 0.055)), r"blocks\[0\]\.size\[2\]", "whole number of d0"),
+    (lambda c: dataclasses.replace(c, solver=dataclasses.replace(c.solver, gravity=(0.0, -9.81))),
+     r"solver\.gravity", "the case is 3D"),
+    (lambda c: dataclasses.replace(c, solver=dataclasses.replace(c.solver, gravity=None)),
+     r"solver\.gravity", "missing; a 3D case gives its gravity"),
+    (lambda c: dataclasses.replace(c, solver=dataclasses.replace(c.solver, domain_lo=(-1.0, -1.0, 0.5),
+                                                                 domain_hi=(1.0, 1.0, 0.5))),
+     r"solver\.domain_hi", "in z too"),
+    (lambda c: dataclasses.replace(c, dim=4), "dim", "must be 2 or 3"),
+    (lambda c: dataclasses.replace(c, dim=3.0), "dim", "must be 2 or 3"),
+    (lambda c: dataclasses.replace(c, probes=Probes(pressure=(PressureSensor("floor", (0.05, 0.02, 0.0)),))),
+     r"probes\.pressure\[0\]", "no sensors yet"),
+])
+def test_each_bad_3d_field_is_named(edit, field, why):
+    case = tank3d()
+    case.validate()
+    with pytest.raises(ValueError, match=rf"^{field}( =|:).*{why}"):
+        edit(case).validate()
+
+
+def test_2d_cases_refuse_3d_vectors_and_spans():
+    case = small_column()
+    with pytest.raises(ValueError, match=r"^walls\[0\]\.a = .*list of 2 numbers \(x, y\): the case is 2D"):
+        with_wall(case, a=(0.0, 0.0, 0.0)).validate()
+    with pytest.raises(ValueError, match=r"^walls\[1\]\.span = .*is for a 3D case's rectangle"):
+        dataclasses.replace(case, walls=case.walls[:1] + [dataclasses.replace(case.walls[1], span=(0.0, 0.0, 1.0))]
+                            + case.walls[2:]).validate()
+    with pytest.raises(ValueError, match=r"^blocks\[0\]\.lo = .*the case is 2D"):
+        with_block(case, lo=(0.0, 0.0, 0.0)).validate()
+
+
+def test_overlap_of_3d_blocks_is_checked_in_z_too():
+    base = tank3d()
+    lower = FluidBlock(lo=(0.0, 0.0, 0.0), size=(0.1, 0.05, 0.02))
+    upper = FluidBlock(lo=(0.0, 0.0, 0.02), size=(0.1, 0.05, 0.03))  # on top of it, touching
+    dataclasses.replace(base, blocks=[lower, upper]).validate()
+    apart = FluidBlock(lo=(0.05, 0.0, 0.03), size=(0.05, 0.05, 0.02))  # over the same x and y, higher up
+    dataclasses.replace(base, blocks=[lower, apart]).validate()
+    inside = FluidBlock(lo=(0.05, 0.0, 0.01), size=(0.05, 0.05, 0.02))
+    with pytest.raises(ValueError, match=r"^blocks\[1\] = .*overlaps blocks\[0\]"):
+        dataclasses.replace(base, blocks=[lower, inside]).validate()
+
+
+# ----------------------------------------------------------------------------
+# the lattice and its density
+
+
+def test_particles_fill_a_cubic_lattice_x_fastest():
+    case = tank3d()
+    d0 = case.d0
+    pos, vel, rho = case.particles()
+    assert case.fluid_count() == 10 * 5 * 5 == len(pos)
+    assert pos.shape == (250, 3) and vel.shape == (250, 3) and rho.shape == (250,)
+    for k, n in enumerate((10, 5, 5)):
+        assert np.allclose(np.unique(pos[:, k]), (np.arange(n) + 0.5) * d0)
+    assert np.allclose(pos[:3], [[0.005, 0.005, 0.005], [0.015, 0.005, 0.005], [0.025, 0.005, 0.005]])
+    assert np.allclose(pos[10], [0.005, 0.015, 0.005]) and np.allclose(pos[50], [0.005, 0.005, 0.015])
+    assert not vel.any()
+    moving = with_block(case, velocity=(0.1, -0.2, 0.3)).particles()[1]
+    assert (moving == [0.1, -0.2, 0.3]).all()
+
+
+def test_hydrostatic_density_is_along_gravity():
+    case = tank3d()
+    c, H = case.sound_speed(), 0.05
+    assert c == pytest.approx(10 * math.sqrt(2 * 9.81 * H)) and case.fluid_height() == pytest.approx(H)
+    pos, _, rho = case.particles()
+    # Eq. 7: c^2 (rho - rho0) = rho0 g (H - z)
+    assert np.allclose(c * c * (rho - 1000.0), 1000.0 * 9.81 * (H - pos[:, 2]), rtol=1e-12)
+    # gravity along -x: the same block is a column 0.1 m tall in x
+    sideways = dataclasses.replace(case, solver=dataclasses.replace(case.solver, gravity=(-9.81, 0.0, 0.0)))
+    assert sideways.fluid_height() == pytest.approx(0.1)
+    c2 = sideways.sound_speed()
+    pos, _, rho = sideways.particles()
+    assert np.allclose(c2 * c2 * (rho - 1000.0), 1000.0 * 9.81 * (0.1 - pos[:, 0]), rtol=1e-12)
+    assert (with_block(case, density="uniform").particles()[2] == 1000.0).all()
+
+
+# ----------------------------------------------------------------------------
+# tank helpers
+
+
+def test_box_walls_face_into_the_tank():
+    lo, hi = np.array([0.1, -0.2, 0.0]), np.array([0.4, 0.0, 0.25])
+    for open_top, count in ((True, 5), (False, 6)):
+        walls = box_walls(lo, hi, roughness=0.003, open_top=open_top)
+        assert len(walls) == count and all(w.roughness == 0.003 for w in walls)
+        case = Case(dim=3, d0=0.025, walls=walls, blocks=[FluidBlock(lo=tuple(lo), size=tuple(hi - lo))],
+                    solver=Solver(gravity=G3))
+        case.validate()
+        pos = case.particles()[0]
+        # every fluid particle is in front of every wall, d0/2 from the nearest
+        side = np.array([(pos - w.a) @ np.asarray(w.normal) for w in walls])
+        assert (side > 0).all() and np.allclose(side.min(axis=0).min(), 0.0125)
+        # the rectangles lie on the box's faces and cover them
+        areas = [np.linalg.norm(np.cross(np.subtract(w.b, w.a), w.span)) for w in walls]
+        L = hi - lo
+        faces = 2 * (L[0] * L[1] + L[0] * L[2] + L[1] * L[2]) - (L[0] * L[1] if open_top else 0.0)
+        assert sum(areas) == pytest.approx(faces)
+        assert lost_particles_3d(case, pos) == 0
+    assert walls[0].normal == (0.0, 0.0, 1.0) and walls[-1].normal == (0.0, 0.0, -1.0)
+    with pytest.raises(ValueError, match=r"^hi\[2\] = 0.*must exceed lo\[2\]"):
+        box_walls((0, 0, 0), (1, 1, 0))
+
+
+def test_tank_with_an_obstacle():
+    lo, hi = (0.0, 0.0, 0.0), (0.2, 0.1, 0.15)
+    olo, ohi = (0.08, 0.03, 0.0), (0.12, 0.06, 0.04)
+    d0 = 0.01
+    walls = tank_with_obstacle(lo, hi, olo, ohi)
+    assert len(walls) == 4 + 4 + 5  # the floor in four around the footprint, four sides, five faces
+    blocks = fill_around_box(lo, (0.2, 0.1, 0.1), olo, ohi, d0)
+    case = Case(dim=3, d0=d0, walls=walls, blocks=blocks, solver=Solver(gravity=G3))
+    case.validate()
+    pos = case.particles()[0]
+    assert len(pos) == 20 * 10 * 10 - 4 * 3 * 4
+    assert lost_particles_3d(case, pos) == 0
+    # the obstacle's faces point out of it, and a point inside it is behind them
+    centre = 0.5 * (np.array(olo) + np.array(ohi))
+    for w in obstacle_walls(olo, ohi):
+        assert (np.asarray(w.a) + 0.5 * (np.subtract(w.b, w.a) + w.span) - centre) @ np.asarray(w.normal) > 0
+    assert lost_particles_3d(case, [centre, [0.05, 0.05, -0.01], [0.05, 0.05, 0.01]]) == 2
+    # the floor pieces: the floor less the footprint, nothing under the obstacle
+    floor = walls[:4]
+    assert sum(np.linalg.norm(np.cross(np.subtract(w.b, w.a), w.span)) for w in floor) == pytest.approx(
+        0.2 * 0.1 - 0.04 * 0.03)
+    with pytest.raises(ValueError, match=r"^obstacle_lo\[2\] = 0.01: must be the floor's z"):
+        tank_with_obstacle(lo, hi, (0.08, 0.03, 0.01), ohi)
+    with pytest.raises(ValueError, match=r"^obstacle_hi\[0\] = 0.2: must be inside the tank"):
+        tank_with_obstacle(lo, hi, olo, (0.2, 0.06, 0.04))
+    with pytest.raises(ValueError, match=r"^obstacle_lo\[0\] - lo\[0\] = 0.085: must be a whole number of d0"):
+        fill_around_box(lo, (0.2, 0.1, 0.1), (0.085, 0.03, 0.0), ohi, d0)
+
+
+# ----------------------------------------------------------------------------
+# worlds
+
+
+def test_a_world_from_a_3d_case():
+    dims = methods_with_dims()
+    case = tank3d()
+    if dims["nondiscrete"] & 8:
+        sim = Simulation(case)
+        pos, vel, rho = case.particles()
+        assert sim.dim == 3 and sim.fluid_count == 250
+        assert np.array_equal(sim.positions(), pos) and np.array_equal(sim.velocities(), vel)
+        assert np.array_equal(sim.field("z"), pos[:, 2]) and np.array_equal(sim.vz, vel[:, 2])
+        assert np.allclose(sim.p, 1000.0 * 9.81 * (0.05 - pos[:, 2]), rtol=1e-9, atol=1e-9)
+        assert np.allclose(sim.mass, 1000.0 * 0.01 ** 3)
+        snap = sim.snapshot()
+        assert set(snap.fields) == {"x", "y", "z", "vx", "vy", "vz", "rho", "p"}
+        d = sim.diagnostics()
+        assert len(d.momentum) == 3 and d.mass == pytest.approx(0.25)
+        again = Simulation.from_arrays(pos, d0=0.01, walls=case.walls, rho=rho, gravity=G3)
+        assert again.dim == 3 and np.array_equal(again.positions(), pos)
+    else:  # before the library's non-discrete wall steps in 3D, its refusal comes through
+        with pytest.raises(sphwall.Unsupported, match="def.wall_method 'nondiscrete' is 2D only"):
+            Simulation(case)
+    two_d_only = [m for m, d in dims.items() if not d & 8]
+    for method in two_d_only:
+        with pytest.raises(sphwall.Unsupported, match=rf"def.wall_method '{method}' is 2D only"):
+            Simulation(tank3d(wall_method=method))
+
+
+def test_from_arrays_refuses_a_2d_wall_in_a_3d_world():
+    pos = tank3d().particles()[0]
+    wall = Wall(a=(0.0, 0.0), b=(1.0, 0.0), normal=(0.0, 1.0))
+    with pytest.raises(ValueError, match=r"walls\[0\]\.a = \(0.0, 0.0\): a 3D world's wall needs 3 components"):
+        Simulation.from_arrays(pos, d0=0.01, walls=[wall], gravity=G3)
+
+
+# ----------------------------------------------------------------------------
+# any edit of a 3D case file is a valid case or a ValueError naming the field
+
+
+_floats = st.one_of(st.floats(allow_nan=True, allow_infinity=True),
+                    st.sampled_from([0.0, -0.0, 1e-300, 1e300, 1e308, 0.01, 0.05, 0.1, -9.81]))
+_values = st.recursive(st.one_of(_floats, st.integers(-3, 5), st.booleans(), st.text(max_size=6)),
+                       lambda inner: st.lists(inner, max_size=4), max_leaves=8)
+_vectors = st.one_of(st.lists(_floats, min_size=2, max_size=3), _values)
+
+
+@st.composite
+def edited_3d_cases(draw) -> dict:
+    data = tank3d().to_dict()
+    for _ in range(draw(st.integers(1, 4))):
+        where = draw(st.sampled_from(["dim", "wall", "block", "gravity", "remove"]))
+        if where == "dim":
+            data["dim"] = draw(st.one_of(st.sampled_from([2, 3, None]), _values))
+        elif where == "gravity":
+            data["solver"]["gravity"] = draw(_vectors)
+        elif where == "remove":
+            wall = data["walls"][draw(st.integers(0, len(data["walls"]) - 1))]
+            wall.pop(draw(st.sampled_from(["a", "b", "normal", "span", "velocity"])), None)
+        else:
+            table = data["walls"][draw(st.integers(0, 4))] if where == "wall" else data["blocks"][0]
+            keys = ["a", "b", "normal", "span", "velocity", "roughness"] if where == "wall" else ["lo", "size", "velocity"]
+            table[draw(st.sampled_from(keys))] = draw(_vectors)
+    return {k: v for k, v in data.items() if v is not None}
+
+
+@settings(max_examples=150, derandomize=True, deadline=None, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(edited_3d_cases())
+def test_an_edited_3d_case_is_valid_or_a_value_error(data):
+    try:
+        case = Case.from_dict(data)
+    except ValueError as e:
+        assert str(e)
+        return
+    assert Case.from_toml(case.to_toml()) == case
+    try:
+        Simulation(case)  # what passes here, the library takes or refuses with its message
+    except (sphwall.SphError, ValueError) as e:
+        assert str(e)
