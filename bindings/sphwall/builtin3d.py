@@ -179,6 +179,10 @@ def lost_particles_3d(case: Case, pos) -> int:
 
 
 TANK3D_SIZE = (0.2, 0.1, 0.1)  # [m]: the water, length (x) x width (y) x depth (z)
+# Particles across the depth by default: the library's own 3D still tank (libsph/tests/test_3d.c), which
+# keeps every particle on the non-discrete wall to 0.5 s (measured here; at 10 across one crosses the
+# floor at 0.22 s, at 8 across none to 1 s).
+TANK3D_ACROSS = 14
 
 
 def still_tank_3d(d0: float | None = None, wall: str = "nondiscrete", until: float | None = None, *,
@@ -188,10 +192,10 @@ def still_tank_3d(d0: float | None = None, wall: str = "nondiscrete", until: flo
     """Still water in a closed 3D tank: length x width x depth (0.2 m x 0.1 m x
     0.1 m, x, y, z) filling the floor of a tank of five walls (box_walls: floor
     and four sides wall_height = 1.5 depth tall, no lid), gravity (0, 0, -9.81),
-    hydrostatic density from the start (no ramp), d0 = 0.01 m (10 across the
-    depth, 2,000 particles), 0.5 s. Give `np` (particles, nx ny nz on a cubic
-    lattice) instead of d0 to set it by count. Reference p = rho0 g (H - z).
-    Metrics (at the end, information only): the RMS pressure error over the
+    hydrostatic density from the start (no ramp), d0 = depth / TANK3D_ACROSS
+    (14 across the depth, 28 x 14 x 14 = 5,488 particles), 0.5 s. Give `np`
+    (particles, nx ny nz on a cubic lattice) instead of d0 to set it by count.
+    Reference p = rho0 g (H - z). Metrics (at the end, information only): the RMS pressure error over the
     fluid and over the fluid within 3 d0 of a wall, as fractions of rho0 g H;
     p_floor, the mean pressure of the bottom layer (z < d0) against the mean
     of rho0 g (H - z) over it, less 1; the kinetic energy per unit mass and
@@ -208,7 +212,7 @@ def still_tank_3d(d0: float | None = None, wall: str = "nondiscrete", until: flo
         if d0 is not None and abs(_positive("d0", d0) - d) > 1e-9 * d:
             _fail("d0", d0, f"contradicts np = {np} (which gives d0 = {d!r})")
         d0 = H / round(H / d)  # exact for the depth, where the pressure is read
-    d0 = 0.01 if d0 is None else _positive("d0", d0)
+    d0 = H / TANK3D_ACROSS if d0 is None else _positive("d0", d0)
     until = 0.5 if until is None else until
     Hw = 1.5 * H if wall_height is None else _positive("wall_height", wall_height)
     if Hw < H:

@@ -495,7 +495,8 @@ class Wall:
             self._validate_rectangle(prefix)
             return
         if self.span is not None:
-            _fail(f"{prefix}.span", self.span, "is for a 3D case's rectangle (dim = 3); a 2D wall is the segment a to b")
+            _fail(f"{prefix}.span", self.span,
+                  "is for a 3D case's rectangle (dim = 3); a 2D wall is the segment a to b")
         a = _point(f"{prefix}.a", self.a, 2)
         b = _point(f"{prefix}.b", self.b, 2)
         n = _point(f"{prefix}.normal", self.normal, 2)
@@ -521,7 +522,7 @@ class Wall:
             raise ValueError(f"{prefix}.span: missing (a 3D wall is the rectangle a + s (b - a) + t span)")
         span = numpy.array(_point(f"{prefix}.span", self.span, 3))
         edge = b - a
-        with numpy.errstate(over="ignore"):  # an edge whose square overflows is refused as too long, as the library does
+        with numpy.errstate(over="ignore"):  # a square that overflows: too long, as the library says
             l1, l2 = math.sqrt(float(edge @ edge)), math.sqrt(float(span @ span))
         if not math.isfinite(l1):
             _fail(f"{prefix}.b", self.b, "makes b - a too long to measure")

@@ -39,6 +39,7 @@ def _builtin(name: str) -> builtins.Builtin:
         raise ValueError(f"case = {name!r}: unknown built-in case (known: {', '.join(cases)}; or give a .toml file)")
     return cases[name]
 
+
 DESCRIPTION = """\
 sphwall runs weakly compressible SPH cases over libsph and compares solid-wall
 methods: the non-discrete wall of Petkovsek et al. (2010) and boundary particles.

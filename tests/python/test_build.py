@@ -49,7 +49,7 @@ def test_default_def_carries_the_cookie_and_version_matches_header():
     d = lib.sph_default_world_def()
     assert d.cookie == lib.SPH_DEF_COOKIE
     assert sphwall.version() == f"{lib.SPH_VERSION_MAJOR}.{lib.SPH_VERSION_MINOR}.{lib.SPH_VERSION_PATCH}"
-    assert ffi.sizeof("sph_wall_segment") == 13 * 8
+    assert ffi.sizeof("sph_wall_segment") == 16 * 8  # a, b, normal, velocity, roughness, span (3D)
 
 
 def _simd_loops(path: Path, functions: tuple) -> list:

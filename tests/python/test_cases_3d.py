@@ -234,34 +234,54 @@ def test_tank_with_an_obstacle():
         fill_around_box(lo, (0.2, 0.1, 0.1), (0.085, 0.03, 0.0), ohi, d0)
 
 
+@pytest.mark.parametrize("wall", [m for m, d in methods_with_dims().items() if d & 8])
+def test_a_tank_with_an_obstacle_steps_and_keeps_its_water(wall):
+    lo, olo, ohi = (0.0, 0.0, 0.0), (0.08, 0.03, 0.0), (0.12, 0.06, 0.04)
+    case = Case(dim=3, d0=0.01, walls=tank_with_obstacle(lo, (0.2, 0.1, 0.15), olo, ohi),
+                blocks=fill_around_box(lo, (0.2, 0.1, 0.1), olo, ohi, 0.01),
+                solver=Solver(gravity=G3, n_threads=1, wall_method=wall))
+    sim = Simulation(case)
+    sim.step(100)
+    nf = sim.fluid_count
+    assert nf == 1952 and lost_particles_3d(case, sim.positions()[:nf]) == 0 and sim.diagnostics().behind_walls == 0
+
+
 # ----------------------------------------------------------------------------
 # worlds
 
 
 def test_a_world_from_a_3d_case():
-    dims = methods_with_dims()
+    assert methods_with_dims()["nondiscrete"] & 8  # the library's non-discrete wall steps in 3D
     case = tank3d()
-    if dims["nondiscrete"] & 8:
-        sim = Simulation(case)
-        pos, vel, rho = case.particles()
-        assert sim.dim == 3 and sim.fluid_count == 250
-        assert np.array_equal(sim.positions(), pos) and np.array_equal(sim.velocities(), vel)
-        assert np.array_equal(sim.field("z"), pos[:, 2]) and np.array_equal(sim.vz, vel[:, 2])
-        assert np.allclose(sim.p, 1000.0 * 9.81 * (0.05 - pos[:, 2]), rtol=1e-9, atol=1e-9)
-        assert np.allclose(sim.mass, 1000.0 * 0.01 ** 3)
-        snap = sim.snapshot()
-        assert set(snap.fields) == {"x", "y", "z", "vx", "vy", "vz", "rho", "p"}
-        d = sim.diagnostics()
-        assert len(d.momentum) == 3 and d.mass == pytest.approx(0.25)
-        again = Simulation.from_arrays(pos, d0=0.01, walls=case.walls, rho=rho, gravity=G3)
-        assert again.dim == 3 and np.array_equal(again.positions(), pos)
-    else:  # before the library's non-discrete wall steps in 3D, its refusal comes through
-        with pytest.raises(sphwall.Unsupported, match="def.wall_method 'nondiscrete' is 2D only"):
+    sim = Simulation(case)
+    pos, vel, rho = case.particles()
+    assert sim.dim == 3 and sim.fluid_count == 250 and sim.wall_method == "nondiscrete"
+    assert np.array_equal(sim.positions(), pos) and np.array_equal(sim.velocities(), vel)
+    assert np.array_equal(sim.field("z"), pos[:, 2]) and np.array_equal(sim.vz, vel[:, 2])
+    assert np.allclose(sim.p, 1000.0 * 9.81 * (0.05 - pos[:, 2]), rtol=1e-9, atol=1e-9)
+    assert np.allclose(sim.mass, 1000.0 * 0.01 ** 3)
+    assert set(sim.snapshot().fields) == {"x", "y", "z", "vx", "vy", "vz", "rho", "p"}
+    d = sim.diagnostics()
+    assert len(d.momentum) == 3 and d.mass == pytest.approx(0.25)
+    again = Simulation.from_arrays(pos, d0=0.01, walls=case.walls, rho=rho, gravity=G3)
+    assert again.dim == 3 and np.array_equal(again.positions(), pos) and again.sound_speed == sim.sound_speed
+    moving = Simulation(with_block(case, velocity=(0.1, 0.0, -0.2)))
+    assert moving.diagnostics().momentum == pytest.approx((0.025, 0.0, -0.05))
+
+
+def test_what_the_library_does_not_do_in_3d_is_unsupported():
+    # the library's refusals come through as sphwall.Unsupported with its message naming the field
+    refused = {f"wall_method = {m!r}": (dict(wall_method=m), rf"def.wall_method '{m}' is 2D only")
+               for m, d in methods_with_dims().items() if not d & 8}
+    refused["laminar-sps"] = dict(viscosity="laminar-sps"), "def.viscosity: laminar-sps is 2D only"
+    refused["sphysics dt"] = dict(dt_rule="sphysics"), "def.dt_rule: the sphysics time-step rule is 2D only"
+    refused["periodic"] = dict(periodic_lo=(0.0, 0.0, 0.0), periodic_hi=(0.1, 0.0, 0.0)), "periodic sides are 2D only"
+    assert len(refused) >= 4
+    for what, (solver, message) in refused.items():
+        case = tank3d(**solver)
+        case.validate()  # a valid case: the library, not Python, says what it cannot do yet
+        with pytest.raises(sphwall.Unsupported, match=message):
             Simulation(case)
-    two_d_only = [m for m, d in dims.items() if not d & 8]
-    for method in two_d_only:
-        with pytest.raises(sphwall.Unsupported, match=rf"def.wall_method '{method}' is 2D only"):
-            Simulation(tank3d(wall_method=method))
 
 
 def test_from_arrays_refuses_a_2d_wall_in_a_3d_world():
@@ -296,7 +316,8 @@ def edited_3d_cases(draw) -> dict:
             wall.pop(draw(st.sampled_from(["a", "b", "normal", "span", "velocity"])), None)
         else:
             table = data["walls"][draw(st.integers(0, 4))] if where == "wall" else data["blocks"][0]
-            keys = ["a", "b", "normal", "span", "velocity", "roughness"] if where == "wall" else ["lo", "size", "velocity"]
+            keys = (["a", "b", "normal", "span", "velocity", "roughness"] if where == "wall"
+                    else ["lo", "size", "velocity"])
             table[draw(st.sampled_from(keys))] = draw(_vectors)
     return {k: v for k, v in data.items() if v is not None}
 
@@ -315,3 +336,82 @@ def test_an_edited_3d_case_is_valid_or_a_value_error(data):
         Simulation(case)  # what passes here, the library takes or refuses with its message
     except (sphwall.SphError, ValueError) as e:
         assert str(e)
+
+
+# ----------------------------------------------------------------------------
+# stepping: a short still tank in 3D
+
+
+# The floor layer's mean pressure over the first STILL_STEPS steps of still_tank_3d(np=1024) on the
+# non-discrete wall (sampled every 5 steps), against rho0 g (H - z) over the layer, less 1: measured
+# -0.0024. The water bounces acoustically about +-50 % of rho g H there (8 particles deep, hydrostatic
+# start); where the mean window ends in that oscillation moves it by up to 0.016 (600 to 1000 steps,
+# 0.035 at 400), hence the bound: the measured value plus a margin of 0.028.
+STILL_STEPS = 600
+MEASURED_FLOOR = -0.0024
+FLOOR_BOUND = 0.03
+
+
+@pytest.fixture(scope="module")
+def still_run():
+    case = still_tank_3d(np=1024, n_threads=1)
+    sim = Simulation(case)
+    nf = sim.fluid_count
+    floor = []
+    while sim.step_count < STILL_STEPS:
+        sim.step(5)
+        measured, expected = floor_layer_pressure(case, sim.z[:nf], sim.p[:nf])
+        floor.append(measured / expected)
+    return case, sim, np.array(floor)
+
+
+def test_a_short_3d_still_tank_keeps_every_particle(still_run):
+    case, sim, _ = still_run
+    nf = sim.fluid_count
+    pos = sim.positions()[:nf]
+    assert nf == 1024 and sim.step_count == STILL_STEPS and np.isfinite(pos).all()
+    assert lost_particles_3d(case, pos) == 0 and sim.diagnostics().behind_walls == 0
+    assert (pos > 0).all() and (pos[:, :2] < [0.2, 0.1]).all()
+    # the tank is symmetric in x and y: no momentum along them
+    assert np.allclose(sim.diagnostics().momentum[:2], 0.0, atol=1e-9)
+
+
+def test_a_short_3d_still_tank_is_hydrostatic_at_the_floor(still_run):
+    case, sim, floor = still_run
+    nf = sim.fluid_count
+    assert abs(floor.mean() - 1.0) <= FLOOR_BOUND, f"measured {MEASURED_FLOOR:+.4f} when the bound was set"
+    _, expected = floor_layer_pressure(case, sim.z[:nf], sim.p[:nf])
+    assert expected == pytest.approx(1000.0 * 9.81 * (0.1 - 0.0125 / 2), rel=0.01)  # rho g H at the layer, d0/2 up
+
+
+def test_run_still_tank_3d_from_the_command_line(tmp_path, capsys):
+    from sphwall import cli
+    from sphwall.runner import snapshot_entries
+    from sphwall.vtk import read_vtp
+
+    out = tmp_path / "run"
+    assert cli.main(["run", "still-tank-3d", "--np", "1024", "--max-steps", "40", "--every", "20", "--threads", "1",
+                     "--out", str(out), "--quiet"]) == 0
+    case = Case.load(out / "case.toml")
+    assert case.dim == 3 and case.fluid_count() == 1024
+    entries = snapshot_entries(out)
+    assert len(entries) == 3
+    first, last = (read_vtp(out / entries[k][1]) for k in (0, -1))
+    assert np.array_equal(first["points"], still_tank_3d(np=1024).particles()[0])  # x, y and z, fluid only
+    assert last["points"][:, 2].std() > 0.02 and last["point_data"]["velocity"].shape == (1024, 3)
+    scores = (out / "scores.csv").read_text()
+    assert "p_floor" in scores and "lost" in scores
+
+
+def test_a_3d_checkpoint_resumes_bitwise(tmp_path):
+    from sphwall.checkpoint import read_checkpoint, write_checkpoint
+
+    case = still_tank_3d(np=1024, n_threads=1)
+    whole = Simulation(case)
+    whole.step(20)
+    write_checkpoint(tmp_path / "c.npz", whole)
+    whole.step(20)
+    part, _ = read_checkpoint(tmp_path / "c.npz")
+    part.step(20)
+    assert part.case == case and np.array_equal(part.positions(), whole.positions())
+    assert np.array_equal(part.rho, whole.rho)
