@@ -342,9 +342,6 @@ static sph_status init(sph_world *w)
     if (!(ns->dgamma = calloc((size_t)w->n_fluid, sizeof(double))))
         return sph_fail(w, SPH_ERR_NOMEM, "out of memory for %d particles", w->n_fluid);
     if (w->dim == 3) {
-        if (w->kernel != SPH_KERNEL_CUBIC)
-            return sph_fail(w, SPH_ERR_UNSUPPORTED, "def.kernel: the 3D non-discrete wall integrates the cubic "
-                            "spline only for now");
         if (!(ns->rects = malloc((size_t)(w->n_walls ? w->n_walls : 1) * sizeof *ns->rects)))
             return sph_fail(w, SPH_ERR_NOMEM, "out of memory for %d walls", w->n_walls);
         for (int k = 0; k < w->n_walls; k++) ns->rects[k] = sph_rect_of(&w->walls[k]);
@@ -543,7 +540,10 @@ static double rect_wi(sph_kernel kern, double q, double u0, double u1, double v0
     /* the support's disc on the plane, radius sqrt(4 - q^2), inside the face: the infinite plane's WI */
     const double rad = sqrt(fmax(0.0, 4.0 - q * q));
     if (u0 <= -rad && u1 >= rad && v0 <= -rad && v1 >= rad) return sph_wall_integral_of(kern, 3, q);
-    return sph_rect_integral(kern, q, u0, u1, v0, v1);
+    /* the cubic's polar form (wall_integral3.c), 10x faster than its reference; the Wendland's edge
+     * sums (kernel.c) are fast and exact already */
+    return kern == SPH_KERNEL_CUBIC ? sph_rect_integral(kern, q, u0, u1, v0, v1)
+                                    : sph_wall_integral_rect_of(kern, q, u0, u1, v0, v1);
 }
 
 /* 3D: each rectangle's WI over the finite face (Eq. 12, the plane's integral of the kernel, taken

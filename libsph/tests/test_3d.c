@@ -11,8 +11,13 @@
 
 void test_wall_integral_rect_fast(void)
 {
-    /* the fast rectangle integral (wall_integral3.c) against the panels of sph_wall_integral_rect,
-     * both cubic; measured worst 2.0e-12 over these 200,000 draws (WI h <= 0.7), bound 1e-11 */
+    /* the fast rectangle integral (wall_integral3.c) against sph_wall_integral_rect_of (kernel.c: the
+     * cubic's panels, the Wendland's edge sums), both kernels, over 200,000 draws (WI h <= 0.75):
+     * measured worst 1.8e-12 (cubic, the 3D wall's) and 2.3e-10 (Wendland, whose 3D wall takes
+     * kernel.c's), bounds 1e-11 and 1e-9 */
+    const double bound[2] = {1e-11, 1e-9};
+    const sph_kernel kernels[2] = {SPH_KERNEL_CUBIC, SPH_KERNEL_WENDLAND};
+    for (int kk = 0; kk < 2; kk++) {
     unsigned s = 12345u;
     double worst = 0.0;
     for (int k = 0; k < 200000; k++) {
@@ -24,15 +29,15 @@ void test_wall_integral_rect_fast(void)
         const double q = 2.0 * r[0], u0 = k % 7 == 0 ? -INFINITY : -3.0 + 6.0 * r[1], u1 = u0 + 4.0 * r[2];
         const double v0 = -3.0 + 6.0 * r[3], v1 = v0 + 4.0 * r[4];
         const double uu1 = isfinite(u0) ? u1 : 4.0 * r[2] - 2.0;
-        const double e = fabs(sph_rect_integral(SPH_KERNEL_CUBIC, q, u0, uu1, v0, v1) -
-                              sph_wall_integral_rect(q, u0, uu1, v0, v1));
+        const double e = fabs(sph_rect_integral(kernels[kk], q, u0, uu1, v0, v1) -
+                              sph_wall_integral_rect_of(kernels[kk], q, u0, uu1, v0, v1));
         worst = fmax(worst, e);
     }
-    MEASURED("fast rectangle integral, cubic: worst |error| %.3g", worst);
-    CHECK(worst < 1e-11, "worst %.3g", worst);
+    MEASURED("fast rectangle integral, %s: worst |error| %.3g", sph_kernel_name(kernels[kk]), worst);
+    CHECK(worst < bound[kk], "%s: worst %.3g", sph_kernel_name(kernels[kk]), worst);
+    }
     /* both kernels: the whole plane is sph_wall_integral_of (measured 1e-16), and a rectangle is
      * the sum of its halves (measured 2e-16) */
-    const sph_kernel kernels[2] = {SPH_KERNEL_CUBIC, SPH_KERNEL_WENDLAND};
     for (int kk = 0; kk < 2; kk++)
         for (double q = 0.0; q < 2.0; q += 0.0625) {
             const double whole = sph_rect_integral(kernels[kk], q, -INFINITY, INFINITY, -INFINITY, INFINITY);
