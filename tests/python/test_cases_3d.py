@@ -16,7 +16,6 @@ from sphwall.cases import PressureSensor, Probes, Solver
 from conftest import small_column
 
 G3 = (0.0, 0.0, -9.81)
-FLOOR = dict(a=(0.0, 0.0, 0.0), b=(0.2, 0.0, 0.0), span=(0.0, 0.1, 0.0), normal=(0.0, 0.0, 1.0))
 
 
 def tank3d(**solver) -> Case:
@@ -277,7 +276,7 @@ def test_what_the_library_does_not_do_in_3d_is_unsupported():
     refused["sphysics dt"] = dict(dt_rule="sphysics"), "def.dt_rule: the sphysics time-step rule is 2D only"
     refused["periodic"] = dict(periodic_lo=(0.0, 0.0, 0.0), periodic_hi=(0.1, 0.0, 0.0)), "periodic sides are 2D only"
     assert len(refused) >= 4
-    for what, (solver, message) in refused.items():
+    for solver, message in refused.values():
         case = tank3d(**solver)
         case.validate()  # a valid case: the library, not Python, says what it cannot do yet
         with pytest.raises(sphwall.Unsupported, match=message):
