@@ -35,27 +35,24 @@ void sph_fluid_rates3(sph_world *w)
         const double rhoi = rho[i], pri = p[i] / (rhoi * rhoi);
         double sa[3] = {0.0, 0.0, 0.0}, sdr = 0.0, sdd = 0.0, numax = 0.0;
         const cell_block3 b = block_of3(g, i);
-        int rb[SPH_MAX_RUNS3], re[SPH_MAX_RUNS3];
-        const int nrun = sph_support_runs3(g, &b, pi3, two_h, rb, re);
-        for (int r = 0; r < nrun; r++)
-            for (int kk = rb[r]; kk < re[r]; kk++) {
-                const int j = g->index[kk];
-                if (j == i || j >= nf) continue;
-                const double dx[3] = {pi3[0] - pos[0][j], pi3[1] - pos[1][j], pi3[2] - pos[2][j]};
-                const double r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                if (r2 >= k.h2x4 || r2 == 0.0) continue;
-                pairs++;
-                const double F = sph_pair_F(&k, r2);
-                const double mj = m[j], rhoj = rho[j];
-                const double dv[3] = {vi[0] - vel[0][j], vi[1] - vel[1][j], vi[2] - vel[2][j]};
-                const double nu = sph_pair_momentum3(&k, F, dx, r2, dv, rhoi, rhoj, pri, p[j] / (rhoj * rhoj), mj, sa);
-                if (nu > numax) numax = nu;
-                const double vr = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-                /* Eq. 9 plus the density flux of Eq. 16 */
-                sdr += sph_pair_continuity(&k, mj * F * vr, rhoi, rhoj) +
-                       diff * (rhoi - rhoj - hgv[0] * dx[0] - hgv[1] * dx[1] - hgv[2] * dx[2]) * F;
-                sdd += diff * F;
-            }
+        SPH_FOR_SUPPORT3(g, b, pi3, two_h, kk) {
+            const int j = g->index[kk];
+            if (j == i || j >= nf) continue;
+            const double dx[3] = {pi3[0] - pos[0][j], pi3[1] - pos[1][j], pi3[2] - pos[2][j]};
+            const double r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+            if (r2 >= k.h2x4 || r2 == 0.0) continue;
+            pairs++;
+            const double F = sph_pair_F(&k, r2);
+            const double mj = m[j], rhoj = rho[j];
+            const double dv[3] = {vi[0] - vel[0][j], vi[1] - vel[1][j], vi[2] - vel[2][j]};
+            const double nu = sph_pair_momentum3(&k, F, dx, r2, dv, rhoi, rhoj, pri, p[j] / (rhoj * rhoj), mj, sa);
+            if (nu > numax) numax = nu;
+            const double vr = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
+            /* Eq. 9 plus the density flux of Eq. 16 */
+            sdr += sph_pair_continuity(&k, mj * F * vr, rhoi, rhoj) +
+                   diff * (rhoi - rhoj - hgv[0] * dx[0] - hgv[1] * dx[1] - hgv[2] * dx[2]) * F;
+            sdd += diff * F;
+        }
         for (int d = 0; d < 3; d++) acc[d][i] = sa[d];
         dr[i] = sdr;
         dd[i] = sdd;
@@ -79,19 +76,16 @@ void sph_shepard_filter3(sph_world *w)
         const double pi3[3] = {pos[0][i], pos[1][i], pos[2][i]};
         double num = 0.0, den = 0.0;
         const cell_block3 b = block_of3(g, i);
-        int rb[SPH_MAX_RUNS3], re[SPH_MAX_RUNS3];
-        const int nrun = sph_support_runs3(g, &b, pi3, two_h, rb, re);
-        for (int r = 0; r < nrun; r++)
-            for (int kk = rb[r]; kk < re[r]; kk++) {
-                const int j = g->index[kk];
-                if (j >= nf) continue;
-                const double dx = pi3[0] - pos[0][j], dy = pi3[1] - pos[1][j], dz = pi3[2] - pos[2][j];
-                const double r2 = dx * dx + dy * dy + dz * dz;
-                if (r2 >= k.h2x4) continue;
-                const double W = sph_pair_W(&k, sqrt(r2) / h);
-                num += m[j] * W;
-                den += m[j] / rho[j] * W;
-            }
+        SPH_FOR_SUPPORT3(g, b, pi3, two_h, kk) {
+            const int j = g->index[kk];
+            if (j >= nf) continue;
+            const double dx = pi3[0] - pos[0][j], dy = pi3[1] - pos[1][j], dz = pi3[2] - pos[2][j];
+            const double r2 = dx * dx + dy * dy + dz * dz;
+            if (r2 >= k.h2x4) continue;
+            const double W = sph_pair_W(&k, sqrt(r2) / h);
+            num += m[j] * W;
+            den += m[j] / rho[j] * W;
+        }
         out[i] = num / den; /* den > 0: the particle itself contributes */
     }
     for (int i = 0; i < nf; i++) w->rho[i] = out[i];
@@ -111,18 +105,15 @@ void sph_xsph_fluid3(sph_world *w)
         const double pi3[3] = {pos[0][i], pos[1][i], pos[2][i]};
         double s[3] = {0.0, 0.0, 0.0};
         const cell_block3 b = block_of3(g, i);
-        int rb[SPH_MAX_RUNS3], re[SPH_MAX_RUNS3];
-        const int nrun = sph_support_runs3(g, &b, pi3, two_h, rb, re);
-        for (int r = 0; r < nrun; r++)
-            for (int kk = rb[r]; kk < re[r]; kk++) {
-                const int j = g->index[kk];
-                if (j >= nf) continue;
-                const double dx = pi3[0] - pos[0][j], dy = pi3[1] - pos[1][j], dz = pi3[2] - pos[2][j];
-                const double r2 = dx * dx + dy * dy + dz * dz;
-                if (r2 >= h2x4) continue;
-                const double f = 2.0 * m[j] / (rho[i] + rho[j]) * sph_kernel_f(kern, sqrt(r2) / h);
-                for (int d = 0; d < 3; d++) s[d] += f * (vel[d][j] - vel[d][i]);
-            }
+        SPH_FOR_SUPPORT3(g, b, pi3, two_h, kk) {
+            const int j = g->index[kk];
+            if (j >= nf) continue;
+            const double dx = pi3[0] - pos[0][j], dy = pi3[1] - pos[1][j], dz = pi3[2] - pos[2][j];
+            const double r2 = dx * dx + dy * dy + dz * dz;
+            if (r2 >= h2x4) continue;
+            const double f = 2.0 * m[j] / (rho[i] + rho[j]) * sph_kernel_f(kern, sqrt(r2) / h);
+            for (int d = 0; d < 3; d++) s[d] += f * (vel[d][j] - vel[d][i]);
+        }
         for (int d = 0; d < 3; d++) w->rates.xsph[d][i] = scale * s[d];
     }
 }

@@ -74,14 +74,6 @@ static inline void block3_run(const sph_grid *g, const cell_block3 *b, int y, in
     *ke = g->cell_start[row + b->x1 + 1];
 }
 
-/* for (kk ...) over every entry of the 3D block b, row by row */
-#define SPH_FOR_BLOCK3(g, b, kk)                                                                              \
-    for (int zz_ = (b).z0; zz_ <= (b).z1; zz_++)                                                               \
-        for (int yy_ = (b).y0; yy_ <= (b).y1; yy_++)                                                           \
-            for (int kk = (g)->cell_start[(zz_ * (b).ncy + yy_) * (b).ncx + (b).x0],                           \
-                     ke_ = (g)->cell_start[(zz_ * (b).ncy + yy_) * (b).ncx + (b).x1 + 1];                      \
-                 kk < ke_; kk++)
-
 /* 3D: the runs of block b whose cells can hold an entry within 2h of p, row by
  * row: run r spans the sorted entries [rb[r], re[r]). Returns their count. */
 enum { SPH_MAX_RUNS3 = (2 * SPH_ROW_SPLIT + 1) * (2 * SPH_ROW_SPLIT + 1) };
@@ -111,6 +103,14 @@ static inline int sph_support_runs3(const sph_grid *g, const cell_block3 *b, con
     }
     return n;
 }
+
+/* for (kk ...) over the entries of block b's runs within 2h of p (sph_support_runs3), in the
+ * cell list's order; declares its own locals, so once in a scope */
+#define SPH_FOR_SUPPORT3(g, b, p, two_h, kk)                                                                  \
+    int rb_[SPH_MAX_RUNS3], re_[SPH_MAX_RUNS3];                                                                \
+    const int nrun_ = sph_support_runs3((g), &(b), (p), (two_h), rb_, re_);                                    \
+    for (int r_ = 0; r_ < nrun_; r_++)                                                                         \
+        for (int kk = rb_[r_]; kk < re_[r_]; kk++)
 
 /* Constants of the pair terms, resolved once per rate evaluation. */
 typedef struct sph_pair_consts {

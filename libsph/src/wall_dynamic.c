@@ -174,29 +174,26 @@ static void add_rates3(sph_world *w)
         const double rhoi = rho[i], pri = p[i] / (rhoi * rhoi);
         double sa[3] = {0.0, 0.0, 0.0}, sdr = 0.0;
         const cell_block3 b = block_of3(g, i);
-        int rb[SPH_MAX_RUNS3], re[SPH_MAX_RUNS3];
-        const int nrun = sph_support_runs3(g, &b, pi3, two_h, rb, re);
-        for (int r = 0; r < nrun; r++)
-            for (int kk = rb[r]; kk < re[r]; kk++) {
-                const int j = g->index[kk];
-                if ((j < n_fluid) == fluid_i) continue; /* the other kind only */
-                const double dx[3] = {pi3[0] - pos[0][j], pi3[1] - pos[1][j], pi3[2] - pos[2][j]};
-                const double r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                if (r2 >= k.h2x4) continue;
-                const double F = sph_pair_F(&k, r2);
-                const double dv[3] = {vi[0] - vel[0][j], vi[1] - vel[1][j], vi[2] - vel[2][j]};
-                if (fluid_i) {
-                    const double nu =
-                        sph_pair_momentum3(&k, F, dx, r2, dv, rhoi, rho[j], pri, p[j] / (rho[j] * rho[j]), m[j], sa);
-                    if (nu > visc_max) visc_max = nu;
-                    if (xsph > 0.0) {
-                        const double f = 2.0 * m[j] / (rhoi + rho[j]) * sph_kernel_f(k.kernel, sqrt(r2) / k.h);
-                        for (int d = 0; d < 3; d++) sx[d] -= f * dv[d];
-                    }
+        SPH_FOR_SUPPORT3(g, b, pi3, two_h, kk) {
+            const int j = g->index[kk];
+            if ((j < n_fluid) == fluid_i) continue; /* the other kind only */
+            const double dx[3] = {pi3[0] - pos[0][j], pi3[1] - pos[1][j], pi3[2] - pos[2][j]};
+            const double r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+            if (r2 >= k.h2x4) continue;
+            const double F = sph_pair_F(&k, r2);
+            const double dv[3] = {vi[0] - vel[0][j], vi[1] - vel[1][j], vi[2] - vel[2][j]};
+            if (fluid_i) {
+                const double nu =
+                    sph_pair_momentum3(&k, F, dx, r2, dv, rhoi, rho[j], pri, p[j] / (rho[j] * rho[j]), m[j], sa);
+                if (nu > visc_max) visc_max = nu;
+                if (xsph > 0.0) {
+                    const double f = 2.0 * m[j] / (rhoi + rho[j]) * sph_kernel_f(k.kernel, sqrt(r2) / k.h);
+                    for (int d = 0; d < 3; d++) sx[d] -= f * dv[d];
                 }
-                const double vr = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-                sdr += sph_pair_continuity(&k, m[j] * F * vr, rhoi, rho[j]); /* Eq. 9 */
             }
+            const double vr = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
+            sdr += sph_pair_continuity(&k, m[j] * F * vr, rhoi, rho[j]); /* Eq. 9 */
+        }
         if (fluid_i)
             for (int d = 0; d < 3; d++) {
                 w->rates.acc[d][i] += sa[d];

@@ -487,53 +487,6 @@ static double *near_walls(sph_world *w)
     return near;
 }
 
-static void add_rates(sph_world *w)
-{
-    const int nf = w->n_fluid, nw = w->n_walls;
-    const double h = w->h, inv_h = 1.0 / h;
-    const wall_consts kc = wall_consts_of(w);
-    if (kc.nu_lam > w->rates.visc_max) w->rates.visc_max = kc.nu_lam;
-    const nondiscrete_state *ns = w->wall_state;
-    const sph_kernel kern = w->kernel;
-    double *dgamma = ns->dgamma;
-    const sph_wall_segment *walls = w->walls;
-    const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
-    const double *rho = w->rho, *p = w->p;
-    double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho;
-    double visc_max = w->rates.visc_max;
-    const double *near = near_walls(w);
-
-#pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : visc_max)
-    for (int i = 0; i < nf; i++) {
-        if (near[i] == 0.0) {
-            dgamma[i] = 0.0;
-            continue;
-        }
-        double sa[3] = {0.0, 0.0, 0.0}, sdr = 0.0, sdg = 0.0;
-        for (int k = 0; k < nw; k++) {
-            const sph_wall_segment *s = &walls[k];
-            const double nx = s->normal[0], ny = s->normal[1];
-            const double dx = x[i] - s->a[0], dy = y[i] - s->a[1];
-            const double l = dx * nx + dy * ny; /* distance from the wall's line */
-            if (l <= 0.0 || l >= 2.0 * h) continue;
-            const double tx = s->b[0] - s->a[0], ty = s->b[1] - s->a[1];
-            const double len = sqrt(tx * tx + ty * ty);
-            const double along = (dx * tx + dy * ty) / len; /* foot of the perpendicular */
-            /* WI of Eq. 11 over the segment, units 1/m */
-            const double wi =
-                sph_wall_integral_segment_of(kern, l * inv_h, -along * inv_h, (len - along) * inv_h) * inv_h;
-            if (!(wi > 0.0)) continue;
-            const double vb[3] = {vx[i] - s->velocity[0], vy[i] - s->velocity[1], 0.0}; /* v_ib */
-            wall_terms(&kc, 2, s->normal, vb, s->roughness, l, wi, rho[i], p[i], sa, &sdr, &sdg, &visc_max);
-        }
-        dgamma[i] = sdg;
-        ax[i] += sa[0];
-        ay[i] += sa[1];
-        dr[i] += sdr;
-    }
-    w->rates.visc_max = visc_max;
-}
-
 /* WI of a rectangle (Eq. 12 over the finite face) at distance q h, its foot at the origin */
 static double rect_wi(sph_kernel kern, double q, double u0, double u1, double v0, double v1)
 {
@@ -546,11 +499,11 @@ static double rect_wi(sph_kernel kern, double q, double u0, double u1, double v0
                                     : sph_wall_integral_rect_of(kern, q, u0, u1, v0, v1);
 }
 
-/* 3D: each rectangle's WI over the finite face (Eq. 12, the plane's integral of the kernel, taken
- * over the face only, as the 2D wall takes the segment), the same terms in three components. */
-static void add_rates3(sph_world *w)
+/* Each wall's terms on each fluid particle near it: WI over the finite segment (2D, Eq. 11) or
+ * the finite face (3D, Eq. 12 over the rectangle), the terms of wall_terms. */
+static void add_rates(sph_world *w)
 {
-    const int nf = w->n_fluid, nw = w->n_walls;
+    const int nf = w->n_fluid, nw = w->n_walls, dim = w->dim;
     const double h = w->h, inv_h = 1.0 / h;
     const wall_consts kc = wall_consts_of(w);
     if (kc.nu_lam > w->rates.visc_max) w->rates.visc_max = kc.nu_lam;
@@ -559,6 +512,7 @@ static void add_rates3(sph_world *w)
     double *dgamma = ns->dgamma;
     const sph_wall_segment *walls = w->walls;
     const sph_rect *rects = ns->rects;
+    const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
     const double *rho = w->rho, *p = w->p;
     double visc_max = w->rates.visc_max;
     const double *near = near_walls(w);
@@ -569,31 +523,40 @@ static void add_rates3(sph_world *w)
             dgamma[i] = 0.0;
             continue;
         }
-        const double pi3[3] = {w->pos[0][i], w->pos[1][i], w->pos[2][i]};
         double sa[3] = {0.0, 0.0, 0.0}, sdr = 0.0, sdg = 0.0;
         for (int k = 0; k < nw; k++) {
-            double u, v, l;
-            sph_rect_coords(&rects[k], pi3, &u, &v, &l);
-            if (l <= 0.0 || l >= 2.0 * h) continue;
-            const double wi = rect_wi(kern, l * inv_h, -u * inv_h, (rects[k].len1 - u) * inv_h, -v * inv_h,
-                                      (rects[k].len2 - v) * inv_h) * inv_h;
-            if (!(wi > 0.0)) continue;
             const sph_wall_segment *s = &walls[k];
-            double vb[3];
-            for (int d = 0; d < 3; d++) vb[d] = w->vel[d][i] - s->velocity[d];
-            wall_terms(&kc, 3, s->normal, vb, s->roughness, l, wi, rho[i], p[i], sa, &sdr, &sdg, &visc_max);
+            double l, wi, vb[3] = {0.0, 0.0, 0.0}; /* vb = v_ib */
+            if (dim == 3) {
+                const double pi3[3] = {x[i], y[i], w->pos[2][i]};
+                double u, v;
+                sph_rect_coords(&rects[k], pi3, &u, &v, &l);
+                if (l <= 0.0 || l >= 2.0 * h) continue;
+                wi = rect_wi(kern, l * inv_h, -u * inv_h, (rects[k].len1 - u) * inv_h, -v * inv_h,
+                             (rects[k].len2 - v) * inv_h) * inv_h;
+                for (int d = 0; d < 3; d++) vb[d] = w->vel[d][i] - s->velocity[d];
+            } else {
+                const double nx = s->normal[0], ny = s->normal[1];
+                const double dx = x[i] - s->a[0], dy = y[i] - s->a[1];
+                l = dx * nx + dy * ny; /* distance from the wall's line */
+                if (l <= 0.0 || l >= 2.0 * h) continue;
+                const double tx = s->b[0] - s->a[0], ty = s->b[1] - s->a[1];
+                const double len = sqrt(tx * tx + ty * ty);
+                const double along = (dx * tx + dy * ty) / len; /* foot of the perpendicular */
+                /* WI of Eq. 11 over the segment, units 1/m */
+                wi = sph_wall_integral_segment_of(kern, l * inv_h, -along * inv_h, (len - along) * inv_h) * inv_h;
+                vb[0] = vx[i] - s->velocity[0];
+                vb[1] = vy[i] - s->velocity[1];
+            }
+            if (!(wi > 0.0)) continue;
+            if (dim == 3) wall_terms(&kc, 3, s->normal, vb, s->roughness, l, wi, rho[i], p[i], sa, &sdr, &sdg, &visc_max);
+            else wall_terms(&kc, 2, s->normal, vb, s->roughness, l, wi, rho[i], p[i], sa, &sdr, &sdg, &visc_max);
         }
         dgamma[i] = sdg;
-        for (int d = 0; d < 3; d++) w->rates.acc[d][i] += sa[d];
+        for (int d = 0; d < dim; d++) w->rates.acc[d][i] += sa[d];
         w->rates.drho[i] += sdr;
     }
     w->rates.visc_max = visc_max;
-}
-
-static void add_rates_any(sph_world *w)
-{
-    if (w->dim == 3) add_rates3(w);
-    else add_rates(w);
 }
 
 /* A particle's whole sums (fluid and wall) over its fluid-side kernel */
@@ -638,7 +601,7 @@ const sph_wall_method sph_wall_nondiscrete = {
     .init = init,
     .destroy = destroy,
     .dims = SPH_DIMS_2D | SPH_DIMS_3D,
-    .add_rates = add_rates_any,
+    .add_rates = add_rates,
     .after_rates = after_rates,
     .update = update,
 };

@@ -387,28 +387,47 @@ static void wall_coords(const sph_wall_segment *s, double x, double y, double *l
     *along = (dx * tx + dy * ty) / *len;
 }
 
-/* Is particle i outside the walls? The nearest segment(s) decide: the
- * particle is outside when it lies behind (l <= 0) every segment at the
- * smallest distance. This is exact for closed tanks and for obstacles, and
- * at corners, where the nearest point is a shared end point. *dist is then
- * the signed distance from the nearest segment's line (<= 0). */
-int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, double *dist)
+/* Wall k's signed distance l from its line (3D: plane) along its normal, and the distance dd from p
+ * to the wall's nearest point (the foot of the perpendicular clamped to its ends or edges). */
+static void wall_distance(const sph_world *w, int k, const double p[3], double *l, double *dd)
+{
+    if (w->dim == 3) {
+        const sph_rect r = sph_rect_of(&w->walls[k]);
+        double u, v;
+        sph_rect_coords(&r, p, &u, &v, l);
+        const double tu = u < 0.0 ? -u : (u > r.len1 ? u - r.len1 : 0.0);
+        const double tv = v < 0.0 ? -v : (v > r.len2 ? v - r.len2 : 0.0);
+        *dd = sqrt(*l * *l + tu * tu + tv * tv);
+        return;
+    }
+    double s, len;
+    wall_coords(&w->walls[k], p[0], p[1], l, &s, &len);
+    const double t = s < 0.0 ? -s : (s > len ? s - len : 0.0); /* past an end */
+    *dd = hypot(*l, t);
+}
+
+/* Is the point p behind the walls? The nearest walls decide: it is behind when
+ * it lies behind (l <= 0) every wall at the smallest distance. This is exact
+ * for closed tanks and for obstacles, and at corners and edges, where the
+ * nearest point is shared. *dist is then the signed distance from the nearest
+ * wall's line or plane (<= 0). */
+static int behind_nearest(const sph_world *w, const double p[3], int *wall, double *dist)
 {
     /* in front of every wall's line: in front of the nearest one too */
     int front_of_all = 1;
     for (int k = 0; k < w->n_walls && front_of_all; k++) {
         const sph_wall_segment *s = &w->walls[k];
-        front_of_all = (x - s->a[0]) * s->normal[0] + (y - s->a[1]) * s->normal[1] > 0.0;
+        double l = (p[0] - s->a[0]) * s->normal[0] + (p[1] - s->a[1]) * s->normal[1];
+        if (w->dim == 3) l += (p[2] - s->a[2]) * s->normal[2];
+        front_of_all = l > 0.0;
     }
     if (front_of_all) return 0;
     double best = INFINITY;
     int behind_all = 0, k_best = -1;
     double l_best = 0.0;
     for (int k = 0; k < w->n_walls; k++) {
-        double l, s, len;
-        wall_coords(&w->walls[k], x, y, &l, &s, &len);
-        double t = s < 0.0 ? -s : (s > len ? s - len : 0.0);  /* past an end */
-        double dd = hypot(l, t);
+        double l, dd;
+        wall_distance(w, k, p, &l, &dd);
         double tol = 1e-12 * (dd + w->h);
         if (dd < best - tol) {
             best = dd;
@@ -421,47 +440,21 @@ int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, do
     }
     if (k_best >= 0 && behind_all) {
         *wall = k_best;
-        *dist = l_best; /* the nearest segment's line: step.c's quick test is then conservative */
+        *dist = l_best; /* the nearest wall's line: step.c's quick test is then conservative */
         return 1;
     }
     return 0;
 }
 
-/* The 3D rule of sph_point_behind_walls: the nearest rectangles decide, the distance to a
- * rectangle that of its nearest point (the foot of the perpendicular clamped to its edges). */
+int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, double *dist)
+{
+    const double p[3] = {x, y, 0.0};
+    return behind_nearest(w, p, wall, dist);
+}
+
 int sph_point_behind_walls3(const sph_world *w, const double p[3], int *wall, double *dist)
 {
-    int front_of_all = 1;
-    for (int k = 0; k < w->n_walls && front_of_all; k++) {
-        const sph_wall_segment *s = &w->walls[k];
-        front_of_all = (p[0] - s->a[0]) * s->normal[0] + (p[1] - s->a[1]) * s->normal[1] +
-                           (p[2] - s->a[2]) * s->normal[2] > 0.0;
-    }
-    if (front_of_all) return 0;
-    double best = INFINITY, l_best = 0.0;
-    int behind_all = 0, k_best = -1;
-    for (int k = 0; k < w->n_walls; k++) {
-        const sph_rect r = sph_rect_of(&w->walls[k]);
-        double u, v, l;
-        sph_rect_coords(&r, p, &u, &v, &l);
-        const double tu = u < 0.0 ? -u : (u > r.len1 ? u - r.len1 : 0.0);
-        const double tv = v < 0.0 ? -v : (v > r.len2 ? v - r.len2 : 0.0);
-        const double dd = sqrt(l * l + tu * tu + tv * tv), tol = 1e-12 * (dd + w->h);
-        if (dd < best - tol) {
-            best = dd;
-            behind_all = l <= 0.0;
-            k_best = k;
-            l_best = l;
-        } else if (dd <= best + tol) {
-            behind_all = behind_all && l <= 0.0;
-        }
-    }
-    if (k_best >= 0 && behind_all) {
-        *wall = k_best;
-        *dist = l_best;
-        return 1;
-    }
-    return 0;
+    return behind_nearest(w, p, wall, dist);
 }
 
 int sph_outside_walls(const sph_world *w, int i, int *wall, double *dist)
