@@ -75,9 +75,8 @@ static sph_status init(sph_world *w)
     const double depth = pm->depth * w->d0;
     /* each wall particle stands for the area sp x gap of wall material (SPHysics: 0.5 rho dx dz,
      * SPHYSICSgen_2D.f p_boundaries); in 3D for the volume sp x sp x gap */
-    const double volume = sp * gap * (w->dim == 3 ? sp : 1.0);
-    return sph_wall_particles_place(w, &ds->wp, sp, layers, depth, gap, 0.5 * sp, depth + layers * gap,
-                                    w->rho0 * volume);
+    const double mass = w->rho0 * sp * gap * (w->dim == 3 ? sp : 1.0); /* 2D: the product as it always was */
+    return sph_wall_particles_place(w, &ds->wp, sp, layers, depth, gap, 0.5 * sp, depth + layers * gap, mass);
 }
 
 /* The density floor, before each rate evaluation (so the predictor-corrector's
