@@ -321,7 +321,8 @@ void test_bad_input_errors(void)
     BROKEN(d.eddy_a = -0.01, SPH_ERR_INVALID, "eddy_a");
     BROKEN(d.cfl = 0.0, SPH_ERR_INVALID, "cfl");
     BROKEN(d.dim = 4, SPH_ERR_INVALID, "dim");
-    BROKEN(d.dim = 3, SPH_ERR_UNSUPPORTED, "3D");
+    /* a 2D def read as 3D: its walls have no second edge (span) */
+    BROKEN(d.dim = 3, SPH_ERR_INVALID, "def.walls[0] has an edge of zero length");
     BROKEN(d.integrator = (sph_integrator)7, SPH_ERR_INVALID, "integrator");
     BROKEN(d.verlet_euler_every = 0, SPH_ERR_INVALID, "verlet_euler_every");
     BROKEN(d.n_threads = -2, SPH_ERR_INVALID, "n_threads");
