@@ -1,6 +1,26 @@
 """3D tanks: box walls, a box obstacle on the floor, and the 3D built-in cases.
 
     sphwall run still-tank-3d --out DIR   still water in a closed 3D tank, scored (scores.csv)
+    sphwall run martin-moyce-3d --out DIR   the Martin & Moyce column collapse between two side walls
+
+martin-moyce-3d against martin-moyce at the same d0 = W0/10 (n2 = 2; 3D np = 10 x 10 x 20 =
+2000, 2D np = 10 x 20 = 200), 1 thread, to t = 0.27 s (T = sqrt(n2) t sqrt(g/W0) = 5, front at
+Z = 6.6, short of the downstream wall at 16): RMS of Z_3D(T) - Z_2D(T) over the 2D run's rows
+(every 20 steps; the 3D front interpolated linearly in T), measured 2026-12-24 on branch mm3d:
+
+    sphwall run martin-moyce    --np 200  --until 0.27 --every 20 --threads 1 --wall W --out 2d
+    sphwall run martin-moyce-3d --np 2000 --until 0.27 --every 20 --threads 1 --wall W --out 3d
+
+    nondiscrete: RMS dZ = 0.028 (max 0.046, mean +0.026: the 3D front a little ahead), RMS of
+                 eta = h/(n2 W0) 0.006; no particle lost. With roughness 0.01 on the side walls
+                 too: RMS dZ 0.027, mean -0.005 (the side walls' friction slows the 3D front).
+    dynamic:     RMS dZ = 0.160 (max 0.28, mean +0.13: the 3D front ahead); eta 0.034. The
+                 dynamic wall's particles have no roughness (they shear the fluid through the
+                 pair terms): the side walls are not frictionless there, and the 3D front is
+                 still ahead, not behind.
+At d0 = W0/20 (3D np = 16000, 2D np = 800) on the non-discrete wall the 3D run stopped at
+t = 0.1328 s (T = 2.46): a particle crossed the upstream wall x = 0 (5.6e-7 m behind it,
+step 3093); to there RMS dZ = 0.014 (W0/10 to the same T: 0.020).
 
 The 3D cases are z up (gravity (0, 0, -9.81)). A wall is a rectangle
 (sphwall.cases.Wall: corner a, edges b - a and span, normal into the fluid).
@@ -12,14 +32,16 @@ suite.scoring_code) are not changed by them.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
 import numpy
 
 from . import scores as sc
-from .builtin import Builtin, _rho0, _rows_every, _solver, _with_every, gravity_at_end
-from .cases import Case, FluidBlock, Run, Wall, _fail, _nonnegative, _positive, _vector, lattice_count
+from .builtin import Builtin, _rho0, _rows_every, _solver, _with_every, gravity_at_end, score_martin_moyce
+from .cases import (MM_WIDTH, Case, FluidBlock, Run, Wall, _fail, _nonnegative, _positive, _vector,
+                    lattice_count, martin_moyce)
 from .scores import Score, judged
 
 
@@ -264,6 +286,71 @@ def score_still_tank_3d(case: Case, series: dict, sim) -> list[Score]:
 
 
 # ----------------------------------------------------------------------------
+# Martin & Moyce 3D
+
+
+def martin_moyce_3d(d0: float | None = None, wall: str = "nondiscrete", until: float | None = None, *,
+                    np: int | None = None, n2: float | None = None, width: float = MM_WIDTH,
+                    height: float | None = None, tank_length: float | None = None,
+                    wall_height: float | None = None, a: float | None = None, b: float | None = None,
+                    integrator: str | None = None, **solver: Any) -> Case:
+    """The Martin & Moyce (1952) column collapse of `martin-moyce` extruded in y:
+    the 2D case's column (width W0 = `width` in x, height n2 W0 in z) is W0 wide
+    in y too, between two frictionless side walls (y = 0 and y = W0, roughness
+    0: the 2D case has no y), on the floor z = 0 and against the upstream wall
+    x = 0, the downstream wall at x = `tank_length` (default 16 W0); floor,
+    upstream and downstream walls carry the 2D case's roughness `b`; walls
+    `wall_height` tall (default 2 H0), no lid; gravity (0, 0, -9.81). Every
+    other parameter (n2, d0 = W0/50 by default, a, b, integrator, until = 0.4 s,
+    the solver's keywords) is the 2D case's, which builds them (cases.martin_moyce).
+    `np` is the particle count of the column, nx ny nz on a cubic lattice with
+    nx = ny = W0/d0 (the 2D case's np times nx). The series carry the front
+    (largest x from the upstream wall) and the height (highest z by the upstream
+    wall); the scores are the 2D case's (Z = front / W0 and eta = height / H0
+    against M&M at T = sqrt(n2) t sqrt(g / W0)) and the particles lost.
+
+    Measured against the 2D case at the same d0: see the module's doc."""
+    W = _positive("width", width)
+    if np is not None:
+        if isinstance(np, bool) or not isinstance(np, int) or np < 1:
+            _fail("np", np, "must be a whole number >= 1")
+        H = W * (2.0 if n2 is None else _positive("n2", n2)) if height is None else _positive("height", height)
+        d = (W * W * H / np) ** (1.0 / 3.0)
+        counts = [W / d, W / d, H / d]
+        if any(abs(c - round(c)) > 1e-6 * c for c in counts) or math.prod(round(c) for c in counts) != np:
+            _fail("np", np, f"does not fill a {W:g} m x {W:g} m x {H:g} m column on a cubic lattice "
+                            f"(W/d0 and H/d0 = {counts[0]:.6g}, {counts[2]:.6g} must be whole)")
+        if d0 is not None and abs(_positive("d0", d0) - d) > 1e-9 * d:
+            _fail("d0", d0, f"contradicts np = {np} (which gives d0 = {d!r})")
+        d0 = W / round(W / d)  # exact for the width, so the lattice closes at W in x and y
+    args = {k: v for k, v in dict(d0=d0, n2=n2, width=W, height=height, tank_length=tank_length,
+                                  wall_height=wall_height, wall=wall, a=a, b=b, integrator=integrator,
+                                  until=until).items() if v is not None}
+    gravity = solver.pop("gravity", (0.0, 0.0, -9.81))  # a 3-vector: not the 2D case's
+    flat = martin_moyce(**args, **solver)  # the 2D case: checks and derives every shared parameter
+    H, d0v = float(flat.info["height"]), float(flat.d0)
+    L, Hw = float(flat.walls[0].b[0]), float(flat.walls[1].a[1])
+    r = flat.walls[0].roughness
+    walls = [_floor(0.0, 0.0, L, W, 0.0, r)] + _sides((0.0, 0.0, 0.0), (L, W, Hw), r, 1.0)
+    walls[3:5] = [dataclasses.replace(w, roughness=0.0) for w in walls[3:5]]  # y = 0, y = W: frictionless
+    n = round(W / d0v)
+    case = Case(name="martin-moyce-3d", dim=3, d0=d0v, walls=walls,
+                blocks=[FluidBlock(lo=(0.0, 0.0, 0.0), size=(W, W, H))],
+                solver=dataclasses.replace(flat.solver, gravity=gravity), run=flat.run, probes=flat.probes,
+                info={**flat.info, "case": "martin-moyce-3d", "np": n * n * round(H / d0v)})
+    case.validate()
+    return case
+
+
+def score_martin_moyce_3d(case: Case, series: dict, sim) -> list[Score]:
+    nf = sim.fluid_count
+    pos = numpy.column_stack([sim.field(k)[:nf] for k in ("x", "y", "z")])
+    return score_martin_moyce(case, series, sim) + [
+        judged("lost", float(lost_particles_3d(case, pos)), 0.0, None, "particles",
+               "fluid particles behind a wall at the end")]
+
+
+# ----------------------------------------------------------------------------
 # the registry (beside sphwall.builtin.CASES; not in the suite: no grids)
 
 
@@ -272,5 +359,13 @@ CASES_3D: dict[str, Builtin] = {
         Builtin("still-tank-3d", "still water 0.2 m x 0.1 m x 0.1 m deep in a 3D tank for 0.5 s (z up): pressure "
                 "against rho g (H - z), at the floor too, spurious kinetic energy, particles lost",
                 still_tank_3d, score_still_tank_3d, TANK3D_SIZE[2], {}),
+        Builtin("martin-moyce-3d", "the Martin & Moyce (1952) column collapse, n2 = 2, extruded in y between "
+                "frictionless side walls (z up): front and height against M&M's tables",
+                martin_moyce_3d, score_martin_moyce_3d, 2 * MM_WIDTH, {}),
     ]
 }
+
+
+# The case-building flags of `sphwall run` / `sphwall case` each 3D built-in takes (beyond --d0, --wall, ...).
+CLI_FLAGS_3D = {"still-tank-3d": ("np",),
+                "martin-moyce-3d": ("n2", "np", "width", "height", "tank_length", "wall_height")}

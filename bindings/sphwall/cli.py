@@ -103,10 +103,10 @@ def _comma_list(text: str) -> list[str]:
 
 
 def _mm_group(p: argparse.ArgumentParser) -> None:
-    g = p.add_argument_group("Martin & Moyce column (CASE = martin-moyce)")
+    g = p.add_argument_group("Martin & Moyce column (CASE = martin-moyce or martin-moyce-3d)")
     g.add_argument("--n2", type=float, help="column height / width (default 2, or --height/--width)")
     g.add_argument("--np", type=int, help="particles in the column, nx*ny with nx = width/d0 (paper: 2500/5000/10000); "
-                                          "also still-tank-3d's particles, nx*ny*nz")
+                                          "martin-moyce-3d's and still-tank-3d's: nx*ny*nz")
     g.add_argument("--width", type=float, help="column width W0 [m] (default 0.05715)")
     g.add_argument("--height", type=float, help="column height H0 [m] (default n2*W0)")
     g.add_argument("--tank-length", type=float, help="floor length to the downstream wall [m] (default 16 W0)")
@@ -233,10 +233,11 @@ def make_case(args) -> Case:
     mm = {k: getattr(args, k) for k in ("n2", "np", "width", "height", "tank_length", "wall_height")}
     builtin_names = [k for k in builtin_cases() if k != BUILTIN]
     if args.case in builtin_names:
-        takes = ("np",) if args.case in builtin3d.CASES_3D else ()  # a 3D case's particle count
+        takes = builtin3d.CLI_FLAGS_3D.get(args.case, ())  # a 3D case's own flags (particle count, column)
         given = [k for k, v in mm.items() if v is not None and k not in takes]
         if given:
-            raise ValueError(f"--{given[0].replace('_', '-')} applies to '{BUILTIN}' only")
+            takers = [BUILTIN] + [k for k, v in builtin3d.CLI_FLAGS_3D.items() if given[0] in v]
+            raise ValueError(f"--{given[0].replace('_', '-')} applies to {', '.join(map(repr, takers))} only")
         kw = {key: getattr(args, flag) for flag, key in (("d0", "d0"), ("wall", "wall"), ("a", "a"), ("b", "b"),
                                                            ("integrator", "integrator"))
               if getattr(args, flag) is not None}

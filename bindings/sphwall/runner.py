@@ -29,7 +29,7 @@ SERIES_COLUMNS = {
     "t": "s",
     "dt": "s",
     "front": "m, largest fluid x from probes.origin_x (the upstream wall)",
-    "height": "m, highest fluid y at probes.height_x (the upstream wall)",
+    "height": "m, highest fluid y (3D: z) at probes.height_x (the upstream wall)",
     "mass": "kg (per unit depth)",
     "kinetic": "J",
     "potential": "J",

@@ -1,4 +1,5 @@
-"""3D cases: the case file, validation, the lattice, the tank helpers, worlds and a short still-tank run."""
+"""3D cases: the case file, validation, the lattice, the tank helpers, worlds, a short still-tank run and the
+3D Martin & Moyce column."""
 import dataclasses
 import math
 
@@ -9,8 +10,8 @@ from hypothesis import strategies as st
 
 import sphwall
 from sphwall import Case, FluidBlock, Simulation, Wall, lib
-from sphwall.builtin3d import (box_walls, fill_around_box, floor_layer_pressure, lost_particles_3d, obstacle_walls,
-                               still_tank_3d, tank_with_obstacle)
+from sphwall.builtin3d import (CASES_3D, box_walls, fill_around_box, floor_layer_pressure, lost_particles_3d,
+                               martin_moyce_3d, obstacle_walls, still_tank_3d, tank_with_obstacle)
 from sphwall.cases import PressureSensor, Probes, Solver
 
 from conftest import small_column
@@ -414,3 +415,80 @@ def test_a_3d_checkpoint_resumes_bitwise(tmp_path):
     part.step(20)
     assert part.case == case and np.array_equal(part.positions(), whole.positions())
     assert np.array_equal(part.rho, whole.rho)
+
+
+# ----------------------------------------------------------------------------
+# Martin & Moyce 3D
+
+W0 = 0.05715  # the column's width (cases.MM_WIDTH)
+
+
+def test_martin_moyce_3d_builds_between_frictionless_side_walls():
+    case = martin_moyce_3d(np=2000)
+    assert case.dim == 3 and case.d0 == pytest.approx(W0 / 10) and case.fluid_count() == 2000
+    assert case.solver.gravity == (0.0, 0.0, -9.81) and case.info["n2"] == 2.0 and case.run.until == 0.4
+    floor, up, down, y0, y1 = case.walls
+    assert floor.normal == (0.0, 0.0, 1.0) and up.normal == (1.0, 0.0, 0.0) and down.normal == (-1.0, 0.0, 0.0)
+    assert y0.normal == (0.0, 1.0, 0.0) and y1.normal == (0.0, -1.0, 0.0)
+    assert y0.a[1] == 0.0 and y1.a[1] == pytest.approx(W0)  # one column width apart
+    assert down.a[0] == pytest.approx(16 * W0) and up.span[2] == pytest.approx(4 * W0)  # the 2D case's tank
+    assert floor.roughness == up.roughness == down.roughness == 0.01 and y0.roughness == y1.roughness == 0.0
+    pos = case.particles()[0]
+    assert pos.shape == (2000, 3) and lost_particles_3d(case, pos) == 0
+    for w in case.walls:  # in front of every wall's plane, d0/2 at least
+        assert ((pos - w.a) @ np.asarray(w.normal) >= case.d0 / 2 - 1e-12).all()
+    assert pos[:, 0].max() < W0 and pos[:, 1].max() < W0 and pos[:, 2].max() == pytest.approx(2 * W0 - case.d0 / 2)
+    # the default: the 2D case's d0 = W0/50, 50 x 50 x 100
+    assert martin_moyce_3d().info["np"] == 250000 and martin_moyce_3d().d0 == pytest.approx(W0 / 50)
+
+
+def test_martin_moyce_3d_round_trips_through_toml(tmp_path):
+    case = martin_moyce_3d(np=1024, wall="dynamic", b=0.02, until=0.1)
+    case.save(tmp_path / "c.toml")
+    back = Case.load(tmp_path / "c.toml")
+    assert back == case and back.to_toml() == case.to_toml()
+    assert back.solver.wall_method == "dynamic" and [w.roughness for w in back.walls] == [0.02] * 3 + [0.0] * 2
+
+
+def test_martin_moyce_3d_takes_the_2d_flags(tmp_path, capsys):
+    from sphwall import cli
+
+    path = tmp_path / "c.toml"
+    assert cli.main(["case", "martin-moyce-3d", "--n2", "1", "--np", "512", "--tank-length", "0.3",
+                     "--until", "0.2", "-o", str(path)]) == 0
+    case = Case.load(path)
+    assert case.fluid_count() == 512 and case.info["height"] == pytest.approx(W0) and case.run.until == 0.2
+    assert case.walls[2].a[0] == 0.3 and case.walls[0].b[0] == 0.3
+    assert cli.main(["case", "martin-moyce-3d", "--d0", str(W0 / 4), "-o", str(path)]) == 0
+    assert Case.load(path).fluid_count() == 4 * 4 * 8
+    assert cli.main(["case", "martin-moyce-3d", "--np", "1000", "-o", str(path)]) == 1  # 10 x 10 x 10: not n2 = 2
+    assert "np = 1000" in capsys.readouterr().err
+    assert cli.main(["case", "martin-moyce-3d", "--tank-length", "0.01", "-o", str(path)]) == 1
+    assert "tank_length" in capsys.readouterr().err
+    assert cli.main(["case", "still-tank-3d", "--n2", "1", "-o", str(path)]) == 1
+    assert "--n2 applies to 'martin-moyce', 'martin-moyce-3d' only" in capsys.readouterr().err
+    cli.main(["cases"])
+    assert "martin-moyce-3d" in capsys.readouterr().out and "martin-moyce-3d" in CASES_3D
+
+
+def test_a_short_martin_moyce_3d_run_keeps_its_water_and_surges(tmp_path):
+    from sphwall import cli
+    from sphwall.runner import snapshot_entries
+    from sphwall.vtk import read_vtp
+
+    out = tmp_path / "run"
+    assert cli.main(["run", "martin-moyce-3d", "--np", "1024", "--max-steps", "300", "--every", "50",
+                     "--threads", "1", "--out", str(out), "--quiet"]) == 0
+    case = Case.load(out / "case.toml")
+    last = read_vtp(out / snapshot_entries(out)[-1][1])["points"]
+    assert last.shape == (1024, 3) and np.isfinite(last).all() and lost_particles_3d(case, last) == 0
+    assert (last[:, 1] > 0).all() and (last[:, 1] < W0).all()
+    import csv
+    rows = list(csv.DictReader(open(out / "series.csv")))
+    front = np.array([float(r["front"]) for r in rows])
+    height = np.array([float(r["height"]) for r in rows])
+    assert int(rows[-1]["step"]) == 300 and all(float(r["behind_walls"]) == 0 for r in rows)
+    assert front[0] == pytest.approx(W0 - case.d0 / 2) and front[-1] > front[0] + case.d0  # it surges forward
+    assert height[0] == pytest.approx(2 * W0 - case.d0 / 2) and height[-1] < height[0]  # the column's z, not y
+    scores = (out / "scores.csv").read_text()
+    assert "front_rms" in scores and "height_rms" in scores and "lost" in scores
