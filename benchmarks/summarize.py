@@ -274,6 +274,30 @@ def fluid_section(bench: Bench, methods: list[str], fluid: str) -> str:
     ]) + "\n"
 
 
+def section_3d(bench: Bench) -> str:
+    """test_steps_3d: the 3D still tank with each wall method that steps in 3D, 1 and 2 threads."""
+    runs = bench.group("steps-3d")
+    if not runs:
+        return ""
+    rows = []
+    for b in sorted(runs, key=lambda b: (b["extra_info"]["wall"], b["extra_info"]["threads"])):
+        e = b["extra_info"]
+        per = e["stage_s_per_particle_step"]
+        rows.append([e["wall"], e["threads"], e["fluid"], e["particles"], mega(rate(b)), mega(rate(b, "min")),
+                     fmt(ns_pps(b))] + [fmt(1e9 * per.get(s, 0.0)) for s in STAGE_COLOURS])
+    return "\n".join([
+        "## 3D (test_steps_3d)",
+        "",
+        "The 3D still tank of sphwall.builtin3d (28 x 14 x 14 fluid particles, z up), each wall method that steps "
+        "in 3D. Issue 19's target: 2 M particle-steps/s on one thread with the non-discrete wall. Stages in ns per "
+        "fluid particle-step.",
+        "",
+        table(["wall", "threads", "fluid", "particles", "M particle-steps/s (median)", "best round",
+               "ns per particle-step"] + list(STAGE_COLOURS), rows),
+        "",
+    ]) + "\n"
+
+
 def profile_section(bench: Bench, methods: list[str]) -> str:
     if not bench.group("steps"):
         return ""
@@ -929,7 +953,7 @@ def main(argv: list[str]) -> None:
     bench = Bench(src)
     methods = methods_of(bench)
     text = (header(bench) + targets_section(bench) + steps_section(bench, methods) + "".join(fluid_section(bench, methods, f) for f in FLUID_SECTIONS)
-            + profile_section(bench, methods)
+            + section_3d(bench) + profile_section(bench, methods)
             + walls_section(bench, methods) + efficiency_section(bench, methods) + scaling_section(bench, methods)
             + memory_section(bench, methods) + roofline_section(bench) + baseline_section(bench, methods)
             + footer(bench))
