@@ -78,8 +78,10 @@ asan-py: setup
 # valgrind` runs two at a time. still_tank_every_method and still_tank_3d are
 # skipped with VALGRIND_SKIP: some 20 minutes each under valgrind, where ASan runs
 # them in a few (threads_bitwise_3d runs every 3D code path under valgrind).
+# wall_integral_rect_of_quadrature too: its reference is long-double quadrature,
+# which valgrind computes in double (its bound is that precision's); ASan runs it.
 VG_BUILD    := build/valgrind
-VALGRIND_SKIP ?= still_tank_every_method still_tank_3d
+VALGRIND_SKIP ?= still_tank_every_method still_tank_3d wall_integral_rect_of_quadrature
 C_TESTS     := $(shell sed -n 's/^ *X.\([a-z_0-9]*\),.*/\1/p' libsph/tests/test_main.c)
 VG_TESTS    := $(filter-out $(VALGRIND_SKIP),$(C_TESTS))
 
