@@ -171,7 +171,8 @@ static double initial_gamma(const sph_world *w, int i)
 /* The same in 3D: the kernel mass behind the rectangles, summed over rays from the particle on a
  * grid in (cos theta, phi), the midpoint rule in each. Where the faces close the solid (a tank's
  * inside, its edges and corners) the mass along a ray is continuous in its direction and the rule
- * converges as 1/K^2 (tested against the half-space's exact mass, 1e-6 at K_MU = 64). */
+ * converges as 1/K^2: within 3.4e-5 of a 240^3 midpoint quadrature of W at a face, an edge and a
+ * corner of a tank (test gamma_3d_quadrature; most of that is the cube's own error). */
 static double initial_gamma3(const sph_world *w, const sph_rect *rects, int i)
 {
     enum { K_MU = 64, K_PHI = 128 };
