@@ -350,8 +350,9 @@ static sph_status init(sph_world *w)
     const int nf = w->n_fluid;
     double *gamma = w->gamma;
     const sph_rect *rects = ns->rects;
-    /* each particle on its own (3D's rays cost 8,192 a particle near a wall): any order gives the same */
-#pragma omp parallel for schedule(dynamic, 64) num_threads(w->n_threads)
+    /* each particle on its own, in parallel in 3D only (its rays cost 8,192 a particle near a wall; any
+     * order gives the same): a 2D world starts no threads before its first step */
+#pragma omp parallel for schedule(dynamic, 64) num_threads(w->n_threads) if (w->dim == 3)
     for (int i = 0; i < nf; i++)
         gamma[i] = !near_a_wall(w, rects, i) ? 1.0 : w->dim == 3 ? initial_gamma3(w, rects, i) : initial_gamma(w, i);
     for (int i = 0; i < nf; i++)
