@@ -246,6 +246,9 @@ static inline double sph_loss_depth(const sph_world *w)
 /* Is fluid particle i lost through the walls: behind them by more than sph_loss_depth? */
 int sph_lost_through_walls(const sph_world *w, int i, int *wall, double *dist);
 int sph_point_behind_walls(const sph_world *w, double x, double y, int *wall, double *dist);
+/* Wall k's signed distance l from its line (3D: plane) along its normal, and the distance dd from p
+ * (z ignored in 2D) to the wall's nearest point (the foot of the perpendicular clamped to its ends or edges). */
+void sph_wall_distance(const sph_world *w, int k, const double p[3], double *l, double *dd);
 /* The same in 3D, the walls rectangles (sph_wall_segment): p = (x, y, z). */
 int sph_point_behind_walls3(const sph_world *w, const double p[3], int *wall, double *dist);
 

@@ -207,24 +207,14 @@ static double initial_gamma3(const sph_world *w, const sph_rect *rects, int i)
 }
 
 /* Is particle i within 2h of a wall (its nearest point, not only its line or plane)? */
-static int near_a_wall(const sph_world *w, const sph_rect *rects, int i)
+static int near_a_wall(const sph_world *w, int i)
 {
+    double p[3];
+    sph_pos3(w, i, p);
     for (int k = 0; k < w->n_walls; k++) {
-        if (w->dim == 3) {
-            double p[3], u, v, l;
-            sph_pos3(w, i, p);
-            sph_rect_coords(&rects[k], p, &u, &v, &l);
-            const double tu = u < 0.0 ? -u : (u > rects[k].len1 ? u - rects[k].len1 : 0.0);
-            const double tv = v < 0.0 ? -v : (v > rects[k].len2 ? v - rects[k].len2 : 0.0);
-            if (l * l + tu * tu + tv * tv < 4.0 * w->h * w->h) return 1;
-            continue;
-        }
-        const sph_wall_segment *s = &w->walls[k];
-        const double dx = w->pos[0][i] - s->a[0], dy = w->pos[1][i] - s->a[1];
-        const double tx = s->b[0] - s->a[0], ty = s->b[1] - s->a[1];
-        double t = (dx * tx + dy * ty) / (tx * tx + ty * ty);
-        t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
-        if (hypot(dx - t * tx, dy - t * ty) < 2.0 * w->h) return 1;
+        double l, dd;
+        sph_wall_distance(w, k, p, &l, &dd);
+        if (dd < 2.0 * w->h) return 1;
     }
     return 0;
 }
@@ -354,7 +344,7 @@ static sph_status init(sph_world *w)
      * order gives the same): a 2D world starts no threads before its first step */
 #pragma omp parallel for schedule(dynamic, 64) num_threads(w->n_threads) if (w->dim == 3)
     for (int i = 0; i < nf; i++)
-        gamma[i] = !near_a_wall(w, rects, i) ? 1.0 : w->dim == 3 ? initial_gamma3(w, rects, i) : initial_gamma(w, i);
+        gamma[i] = !near_a_wall(w, i) ? 1.0 : w->dim == 3 ? initial_gamma3(w, rects, i) : initial_gamma(w, i);
     for (int i = 0; i < nf; i++)
         /* (almost) all of the kernel behind the walls: the sums are divided by
          * gamma, and rounding can even make it negative */

@@ -15,22 +15,23 @@ void sph_wall_particles_free(sph_wall_particles *wp)
     memset(wp, 0, sizeof *wp);
 }
 
+/* The sites placed so far (z: 3D only, 0 in 2D) and the wall of each. */
 typedef struct candidates {
     int n, cap;
-    double *x, *y;
+    double *x, *y, *z;
     int *wall;
 } candidates;
 
-static int push(candidates *c, double x, double y, int wall)
+static int push(candidates *c, double x, double y, double z, int wall)
 {
     if (c->n == c->cap) {
         int cap = c->cap ? 2 * c->cap : 256;
-        double *nx = realloc(c->x, (size_t)cap * sizeof(double));
-        if (!nx) return 0;
-        c->x = nx;
-        double *ny = realloc(c->y, (size_t)cap * sizeof(double));
-        if (!ny) return 0;
-        c->y = ny;
+        double **cols[3] = {&c->x, &c->y, &c->z};
+        for (int d = 0; d < 3; d++) {
+            double *nc = realloc(*cols[d], (size_t)cap * sizeof(double));
+            if (!nc) return 0;
+            *cols[d] = nc;
+        }
         int *nw = realloc(c->wall, (size_t)cap * sizeof(int));
         if (!nw) return 0;
         c->wall = nw;
@@ -38,9 +39,49 @@ static int push(candidates *c, double x, double y, int wall)
     }
     c->x[c->n] = x;
     c->y[c->n] = y;
+    c->z[c->n] = z;
     c->wall[c->n] = wall;
     c->n++;
     return 1;
+}
+
+/* The sites, appended to the world as wall particles at rest on their walls (moving with them),
+ * density rho0, mass `mass`; the candidates are freed. */
+static sph_status store(sph_world *w, sph_wall_particles *wp, candidates *c, double mass, double depth, sph_status st)
+{
+    const int keep = c->n, dim = w->dim;
+    if (!st) {
+        const int first = w->n;
+        const double *cols[3] = {c->x, c->y, c->z};
+        wp->count = keep;
+        for (int d = 0; d < dim; d++) wp->normal[d] = malloc((size_t)(keep ? keep : 1) * sizeof(double));
+        wp->wall = malloc((size_t)(keep ? keep : 1) * sizeof(int));
+        int ok = wp->wall != NULL;
+        for (int d = 0; d < dim; d++) ok = ok && wp->normal[d];
+        if (!ok)
+            st = sph_fail(w, SPH_ERR_NOMEM, "out of memory for wall particles");
+        else if (!(st = sph_world_add_particles(w, keep))) {
+            for (int q = 0; q < keep; q++) {
+                const sph_wall_segment *s = &w->walls[c->wall[q]];
+                const int i = first + q;
+                for (int d = 0; d < dim; d++) {
+                    w->pos[d][i] = cols[d][q];
+                    w->vel[d][i] = s->velocity[d];
+                    wp->normal[d][q] = s->normal[d];
+                }
+                w->rho[i] = w->rho0;
+                w->mass[i] = mass;
+                w->gamma[i] = 1.0;
+                wp->wall[q] = c->wall[q];
+            }
+            w->wall_row_depth = depth; /* a fluid particle behind this row has gone through the wall (sph_loss) */
+        }
+    }
+    free(c->x);
+    free(c->y);
+    free(c->z);
+    free(c->wall);
+    return st;
 }
 
 /* The wall particles of the 3D walls: on each rectangle `layers` sheets, sheet k at depth + k gap behind
@@ -60,8 +101,7 @@ static sph_status place3(sph_world *w, sph_wall_particles *wp, double spacing, i
     if (!(total < 16777216.0))
         return sph_fail(w, SPH_ERR_INVALID, "the walls would need %.3g wall particles at a spacing of %g m (at most 2^24)",
                         total, spacing);
-    int n = 0, cap = 0, *wall = NULL;
-    double *xyz = NULL; /* 3 a site */
+    candidates c = {0};
     sph_status st = SPH_OK;
     const int extra = (int)ceil(overrun / spacing - 1e-9) + 1;
     for (int pass = 0; pass < 2 && !st; pass++)
@@ -87,55 +127,18 @@ static sph_status place3(sph_world *w, sph_wall_particles *wp, double spacing, i
                         if (!sph_point_behind_walls3(w, p, &kk, &l)) continue;
                         if (beyond) {
                             int clash = 0;
-                            for (int q = 0; q < n && !clash; q++) {
-                                const double dx = xyz[3 * q] - p[0], dy = xyz[3 * q + 1] - p[1], dz = xyz[3 * q + 2] - p[2];
+                            for (int q = 0; q < c.n && !clash; q++) {
+                                const double dx = c.x[q] - p[0], dy = c.y[q] - p[1], dz = c.z[q] - p[2];
                                 clash = dx * dx + dy * dy + dz * dz < 0.25 * spacing * spacing;
                             }
                             if (clash) continue;
                         }
-                        if (n == cap) {
-                            cap = cap ? 2 * cap : 1024;
-                            double *nx = realloc(xyz, (size_t)cap * 3 * sizeof(double));
-                            int *nw = nx ? realloc(wall, (size_t)cap * sizeof(int)) : NULL;
-                            if (nx) xyz = nx;
-                            if (nw) wall = nw;
-                            if (!nx || !nw) {
-                                st = sph_fail(w, SPH_ERR_NOMEM, "out of memory for wall particles");
-                                break;
-                            }
-                        }
-                        for (int d = 0; d < 3; d++) xyz[3 * n + d] = p[d];
-                        wall[n++] = k;
+                        if (!push(&c, p[0], p[1], p[2], k))
+                            st = sph_fail(w, SPH_ERR_NOMEM, "out of memory for wall particles");
                     }
             }
         }
-    if (!st) {
-        const int first = w->n;
-        wp->count = n;
-        for (int d = 0; d < 3; d++) wp->normal[d] = malloc((size_t)(n ? n : 1) * sizeof(double));
-        wp->wall = malloc((size_t)(n ? n : 1) * sizeof(int));
-        if (!wp->normal[0] || !wp->normal[1] || !wp->normal[2] || !wp->wall)
-            st = sph_fail(w, SPH_ERR_NOMEM, "out of memory for wall particles");
-        else if (!(st = sph_world_add_particles(w, n))) {
-            for (int q = 0; q < n; q++) {
-                const sph_wall_segment *s = &w->walls[wall[q]];
-                const int i = first + q;
-                for (int d = 0; d < 3; d++) {
-                    w->pos[d][i] = xyz[3 * q + d];
-                    w->vel[d][i] = s->velocity[d];
-                    wp->normal[d][q] = s->normal[d];
-                }
-                w->rho[i] = w->rho0;
-                w->mass[i] = mass;
-                w->gamma[i] = 1.0;
-                wp->wall[q] = wall[q];
-            }
-            w->wall_row_depth = depth;
-        }
-    }
-    free(xyz);
-    free(wall);
-    return st;
+    return store(w, wp, &c, mass, depth, st);
 }
 
 sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double spacing, int layers, double depth,
@@ -209,41 +212,11 @@ sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double
                             clash = hypot(c.x[q] - px, c.y[q] - py) < 0.5 * spacing;
                         if (clash) continue;
                     }
-                    if (!push(&c, px, py, k)) st = sph_fail(w, SPH_ERR_NOMEM, "out of memory for wall particles");
+                    if (!push(&c, px, py, 0.0, k)) st = sph_fail(w, SPH_ERR_NOMEM, "out of memory for wall particles");
                 }
             }
         }
-    const int keep = c.n;
-    if (!st) {
-        const int first = w->n;
-        wp->count = keep;
-        wp->normal[0] = malloc((size_t)(keep ? keep : 1) * sizeof(double));
-        wp->normal[1] = malloc((size_t)(keep ? keep : 1) * sizeof(double));
-        wp->wall = malloc((size_t)(keep ? keep : 1) * sizeof(int));
-        if (!wp->normal[0] || !wp->normal[1] || !wp->wall)
-            st = sph_fail(w, SPH_ERR_NOMEM, "out of memory for wall particles");
-        else if (!(st = sph_world_add_particles(w, keep))) {
-            for (int q = 0; q < keep; q++) {
-                const sph_wall_segment *s = &w->walls[c.wall[q]];
-                const int i = first + q;
-                w->pos[0][i] = c.x[q];
-                w->pos[1][i] = c.y[q];
-                w->vel[0][i] = s->velocity[0];
-                w->vel[1][i] = s->velocity[1];
-                w->rho[i] = w->rho0;
-                w->mass[i] = mass;
-                w->gamma[i] = 1.0;
-                wp->normal[0][q] = s->normal[0];
-                wp->normal[1][q] = s->normal[1];
-                wp->wall[q] = c.wall[q];
-            }
-            w->wall_row_depth = depth; /* a fluid particle behind this row has gone through the wall (sph_loss) */
-        }
-    }
-    free(c.x);
-    free(c.y);
-    free(c.wall);
-    return st;
+    return store(w, wp, &c, mass, depth, st);
 }
 
 /* A safety force against particles creeping into a wall of particles whose

@@ -387,9 +387,7 @@ static void wall_coords(const sph_wall_segment *s, double x, double y, double *l
     *along = (dx * tx + dy * ty) / *len;
 }
 
-/* Wall k's signed distance l from its line (3D: plane) along its normal, and the distance dd from p
- * to the wall's nearest point (the foot of the perpendicular clamped to its ends or edges). */
-static void wall_distance(const sph_world *w, int k, const double p[3], double *l, double *dd)
+void sph_wall_distance(const sph_world *w, int k, const double p[3], double *l, double *dd)
 {
     if (w->dim == 3) {
         const sph_rect r = sph_rect_of(&w->walls[k]);
@@ -427,7 +425,7 @@ static int behind_nearest(const sph_world *w, const double p[3], int *wall, doub
     double l_best = 0.0;
     for (int k = 0; k < w->n_walls; k++) {
         double l, dd;
-        wall_distance(w, k, p, &l, &dd);
+        sph_wall_distance(w, k, p, &l, &dd);
         double tol = 1e-12 * (dd + w->h);
         if (dd < best - tol) {
             best = dd;
