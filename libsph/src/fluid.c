@@ -470,7 +470,7 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
     }
 /* the momentum and continuity pairs of one viscosity and kernel */
 #define FLUID_LOOP(MODEL, KERN, FORMS)                                                                            \
-    ROW_LOOP(fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, KERN, FORMS, 0, diff, hgx, hgy, 0.0, mass, &visc_max, \
+    ROW_LOOP(fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, KERN, FORMS, 0, 0, diff, hgx, hgy, 0.0, mass, &visc_max, \
                               &pairs))
 
 /* SPS on the fast path: the velocity gradients by strain_pairs_half, then

@@ -7,8 +7,10 @@
  * copy (fluid_lanes.h), a particle with the later entries of its own (y, z)
  * row and with the rows of the half of its block beyond it, (y + 1, z) and
  * (y - 1 .. y + 1, z + 1), each trimmed to the chord of the support at the
- * row's nearest edge. The reference loop gathers each particle over its whole
- * block (pair.h, cell_block3), its rows trimmed the same way. Both sum in
+ * row's nearest edge; the entries of those runs inside the support are listed
+ * and copied before the kernel's lanes run on them (gathered3, below). The
+ * reference loop gathers each particle over its whole block (pair.h,
+ * cell_block3), its rows trimmed the same way. Both sum in
  * orders fixed by the cell list, bitwise the same for any number of threads,
  * and agree to rounding (tested). */
 #include <math.h>
@@ -165,6 +167,8 @@ static inline int half_runs3(const sph_grid *g, const half3_geometry *c, int ps,
     _Pragma("omp parallel num_threads(w->n_threads) reduction(max : visc_max) reduction(+ : pairs)")        \
     {                                                                                                       \
         const int t = thread_num(), nt = thread_count();                                                    \
+        gathered3 gb;                                                                                       \
+        gathered3_init(&gb);                                                                                \
         for (int colour = 0; colour < COLOURS3; colour++) {                                                 \
             if (colour) {                                                                                   \
                 _Pragma("omp barrier")                                                                      \
@@ -189,9 +193,114 @@ static inline int half_runs3(const sph_grid *g, const half3_geometry *c, int ps,
             }                                                                                               \
         }                                                                                                   \
     }
+
+/* In 3D a particle's half-block runs hold three entries for each pair (rows of
+ * 2h x 2h cells around a sphere: 73 lanes a particle for 24 pairs in the
+ * still tank), so the lanes would spend two thirds of their work outside the
+ * support. The entries inside it are listed first, in run order, GATHER3 at a
+ * time, and copied onto a small packed copy (slot 0 the particle, then its
+ * neighbours, then padding to a whole vector) on which the pair kernel runs:
+ * every lane but the last vector's tail is a pair. The kernel writes each
+ * neighbour's share alone (fluid_lanes.h, `gathered`), added to its packed
+ * entry in the order the 2D loop adds it; the particle's own lane sums are
+ * grouped by the list. Either order is fixed by the data, never by the
+ * threads. */
+enum { GATHER3 = 64, GATHER3_SLOTS = 1 + GATHER3 + SPH_VEC - 1 };
+
+typedef struct gathered3 {
+    sph_packed view; /* onto the columns below */
+    double x[GATHER3_SLOTS], y[GATHER3_SLOTS], z[GATHER3_SLOTS], vx[GATHER3_SLOTS], vy[GATHER3_SLOTS],
+        vz[GATHER3_SLOTS], rho[GATHER3_SLOTS], pr[GATHER3_SLOTS], fluid[GATHER3_SLOTS];
+    double ax[GATHER3_SLOTS], ay[GATHER3_SLOTS], az[GATHER3_SLOTS], dr[GATHER3_SLOTS], dd[GATHER3_SLOTS];
+    int at[GATHER3]; /* the packed entry of slot 1 + m; the vector-wide listing writes 3 past n, below GATHER3 */
+} gathered3;
+
+static void gathered3_init(gathered3 *gb)
+{
+    sph_packed *v = &gb->view;
+    *v = (sph_packed){0};
+    v->x = gb->x, v->y = gb->y, v->z = gb->z, v->vx = gb->vx, v->vy = gb->vy, v->vz = gb->vz;
+    v->rho = gb->rho, v->pr = gb->pr, v->fluid = gb->fluid;
+    /* every gathered entry is fluid; the padding's r2 is out of reach whatever its flag */
+    for (int q = 0; q < GATHER3_SLOTS; q++) gb->fluid[q] = 1.0;
+    v->ax = gb->ax, v->ay = gb->ay, v->az = gb->az, v->dr = gb->dr, v->dd = gb->dd;
+}
+
+/* slot q <- packed entry e */
+static inline void gathered3_take(gathered3 *gb, int q, const sph_packed *pk, int e)
+{
+    gb->x[q] = pk->x[e], gb->y[q] = pk->y[e], gb->z[q] = pk->z[e];
+    gb->vx[q] = pk->vx[e], gb->vy[q] = pk->vy[e], gb->vz[q] = pk->vz[e];
+    gb->rho[q] = pk->rho[e], gb->pr[q] = pk->pr[e];
+}
+
+/* the lanes a 4-bit mask keeps, in order */
+static const signed char kept4[16][SPH_VEC] = {
+    {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0}, {0, 1, 2, 0},
+    {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
+
+/* fluid_pairs_half of entry ps, on the entries of its runs inside its support, listed and copied */
+static SPH_ALWAYS_INLINE void fluid_pairs_gathered3(gathered3 *gb, const sph_pair_consts *k, const sph_packed *pk,
+                                                    int ps, const int *rb, const int *re, int nrun, int model,
+                                                    int kern, int forms, double diff, const double hgv[3],
+                                                    double mass, double *nu_out, long *pairs_out)
+{
+    const double xi = pk->x[ps], yi = pk->y[ps], zi = pk->z[ps], h2x4 = k->h2x4;
+    const double *restrict px = pk->x, *restrict py = pk->y, *restrict pz = pk->z, *restrict pfl = pk->fluid;
+    gathered3_take(gb, 0, pk, ps);
+    double own[5] = {0.0, 0.0, 0.0, 0.0, 0.0}; /* the particle's sums, list by list */
+    int run = 0, kk = nrun ? rb[0] : 0;
+    while (run < nrun) {
+        int n = 0;
+        while (run < nrun && n < GATHER3) {
+            /* n grows by one an entry at most: GATHER3 - n more entries cannot overflow */
+            const int lim = re[run] - kk < GATHER3 - n ? re[run] : kk + (GATHER3 - n);
+            /* inside the support as the kernel tests it (r2 < 4h^2, not itself, fluid), a vector at a time:
+             * the mask's row of kept4 lists the entries kept, every lane written, n moved by their count */
+            for (; kk + SPH_VEC <= lim; kk += SPH_VEC) {
+                long long in[SPH_VEC]; /* as wide as a double: one vector of compares */
+#pragma omp simd
+                for (int l = 0; l < SPH_VEC; l++) {
+                    const double dx = xi - px[kk + l], dy = yi - py[kk + l], dz = zi - pz[kk + l];
+                    const double r2 = dx * dx + dy * dy + dz * dz;
+                    in[l] = (r2 < h2x4) & (r2 > 0.0) & (pfl[kk + l] != 0.0);
+                }
+                const int bits = (int)(in[0] | in[1] << 1 | in[2] << 2 | in[3] << 3);
+                for (int l = 0; l < SPH_VEC; l++) gb->at[n + l] = kk + kept4[bits][l];
+                n += (int)(in[0] + in[1] + in[2] + in[3]); /* not from the table: n's chain stays one add */
+            }
+            for (; kk < lim; kk++) {
+                const double dx = xi - px[kk], dy = yi - py[kk], dz = zi - pz[kk];
+                const double r2 = dx * dx + dy * dy + dz * dz;
+                gb->at[n] = kk;
+                n += (r2 < h2x4) & (r2 > 0.0) & (pfl[kk] != 0.0);
+            }
+            if (kk >= re[run] && ++run < nrun) kk = rb[run];
+        }
+        if (n == 0) continue;
+        for (int m = 0; m < n; m++) gathered3_take(gb, 1 + m, pk, gb->at[m]);
+        for (int q = 1 + n; q < 1 + (n + SPH_VEC - 1) / SPH_VEC * SPH_VEC; q++) { /* far away, as sph_pack's padding */
+            gb->x[q] = gb->y[q] = gb->z[q] = 1e300;
+            gb->vx[q] = gb->vy[q] = gb->vz[q] = gb->pr[q] = 0.0;
+            gb->rho[q] = 1.0;
+        }
+        gb->ax[0] = gb->ay[0] = gb->az[0] = gb->dr[0] = gb->dd[0] = 0.0;
+        const int b0 = 1, e0 = 1 + n;
+        fluid_pairs_half(k, &gb->view, 0, &b0, &e0, 1, model, kern, forms, 1, 1, diff, hgv[0], hgv[1], hgv[2], mass,
+                         nu_out, pairs_out);
+        for (int m = 0; m < n; m++) {
+            const int e = gb->at[m], q = 1 + m;
+            pk->ax[e] += gb->ax[q], pk->ay[e] += gb->ay[q], pk->az[e] += gb->az[q];
+            pk->dr[e] += gb->dr[q], pk->dd[e] += gb->dd[q];
+        }
+        own[0] += gb->ax[0], own[1] += gb->ay[0], own[2] += gb->az[0], own[3] += gb->dr[0], own[4] += gb->dd[0];
+    }
+    pk->ax[ps] += own[0], pk->ay[ps] += own[1], pk->az[ps] += own[2], pk->dr[ps] += own[3], pk->dd[ps] += own[4];
+}
+
 #define FLUID_LOOP(MODEL, KERN, FORMS)                                                                            \
-    ROW_LOOP3(fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, KERN, FORMS, 1, diff, hgv[0], hgv[1],        \
-                               hgv[2], mass, &visc_max, &pairs))
+    ROW_LOOP3(fluid_pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, MODEL, KERN, FORMS, diff, hgv, mass,         \
+                                    &visc_max, &pairs))
 
 /* The fast path: each pair once, on the packed copy (sph_pack). */
 static void fluid_rates_packed3(sph_world *w)

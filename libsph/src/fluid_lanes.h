@@ -53,12 +53,14 @@ static inline double lane_f(int kern, double q)
  * `d3` are constants at each call site, so each viscosity, kernel and
  * dimension gets its own specialised loop: d3 = 0 reads x and y only (the
  * 2D loop, its operations exactly those it had before 3D), d3 = 1 adds z;
- * SPS is 2D only (world.c refuses it in 3D). */
+ * SPS is 2D only (world.c refuses it in 3D). `gathered` (a constant, 1 for
+ * fluid3d.c's listed neighbours only) writes each entry's share alone to its
+ * accumulators, for the caller to add where the entry came from. */
 /* `forms` (a constant at each call site) = 1: DualSPHysics' pair forms as the
  * reference loop has them (pair.h: sph_pair_pressure, sph_pair_continuity),
  * each chosen by k as a select, so one copy serves every combination of them. */
 static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *pk, int s, const int *rb,
-                                    const int *re, int nrun, int model, int kern, int forms, int d3, double diff,
+                                    const int *re, int nrun, int model, int kern, int forms, int d3, int gathered, double diff,
                                     double hgx, double hgy, double hgz, double mass, double *nu_out, long *pairs_out)
 {
     const double *restrict px = pk->x, *restrict py = pk->y, *restrict pvx = pk->vx, *restrict pvy = pk->vy,
@@ -164,11 +166,19 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
                 if (d3) saz[l] += fz;
                 sdr[l] += cont_i + flux;
                 sdd[l] += dg;
-                bax[kk] -= fx;
-                bay[kk] -= fy;
-                if (d3) baz[kk] -= fz;
-                bdr[kk] += cont_j - flux;
-                bdd[kk] += dg;
+                if (gathered) { /* j's share alone (fluid3d.c adds it to j's packed entry) */
+                    bax[kk] = -fx;
+                    bay[kk] = -fy;
+                    baz[kk] = -fz;
+                    bdr[kk] = cont_j - flux;
+                    bdd[kk] = dg;
+                } else {
+                    bax[kk] -= fx;
+                    bay[kk] -= fy;
+                    if (d3) baz[kk] -= fz;
+                    bdr[kk] += cont_j - flux;
+                    bdd[kk] += dg;
+                }
                 numax[l] = nu > numax[l] ? nu : numax[l];
             }
         }

@@ -424,11 +424,14 @@ void test_fast_loop_matches_reference_3d(void)
     unsigned long long rng = 88172645463325252ull;
     for (int forms = 0; forms < 3; forms++)
     for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++)
-    for (int layout = 0; layout < 2; layout++)
+    for (int layout = 0; layout < 3; layout++)
         for (int visc = 0; visc < SPH_VISCOSITY_LAMINAR_SPS; visc++) {
             test_tank3 t;
             const double d0 = 0.01;
             test_tank3_init(&t, 14, 9, 8, d0);
+            /* 2: h = 2 d0, about 130 neighbours in a half support, more than the fast loop lists at
+             * once (fluid3d.c, GATHER3 = 64): its lists run in parts */
+            if (layout == 2) t.def.h_over_d0 = 2.0;
             t.def.viscosity = (sph_viscosity)visc;
             t.def.kernel = (sph_kernel)kern;
             /* 1: DualSPHysics' three forms together; 2: the tensile correction alone */
@@ -437,8 +440,8 @@ void test_fast_loop_matches_reference_3d(void)
                 t.def.continuity_form = SPH_CONTINUITY_DENSITY_RATIO;
             }
             if (forms) t.def.tensile = 1;
-            if (layout) t.def.wall_method = "dynamic";
-            else t.def.n_walls = 0; /* the lattice alone (the non-discrete wall's set-up would cost the test most of its time) */
+            if (layout == 1) t.def.wall_method = "dynamic";
+            if (layout != 1) t.def.n_walls = 0; /* the lattice alone (the non-discrete wall's set-up would cost the test most of its time) */
             const int n = t.def.n_particles;
             double *vel = calloc(3 * (size_t)n, sizeof(double));
             for (int i = 0; i < n; i++) {
