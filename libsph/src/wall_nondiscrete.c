@@ -179,24 +179,33 @@ static double initial_gamma(const sph_world *w, int i)
  * corner of a tank (test gamma_3d_quadrature; most of that is the cube's own error). */
 static double initial_gamma3(const sph_world *w, const sph_rect *rects, int i)
 {
-    enum { K_MU = 64, K_PHI = 128 };
+    enum { K_MU = 64, K_PHI = 128, MAX_RECTS = 64 };
     const double h = w->h;
     double p[3];
     sph_pos3(w, i, p);
     const double whole = sph_kernel_moment3(w->kernel, 2.0); /* the kernel mass per steradian */
+    /* what does not change from ray to ray, once: the azimuths' cos and sin, the particle's
+     * coordinates on each face (up to MAX_RECTS faces; the rest in the loop, to the same bits) */
+    double cph[K_PHI], sph[K_PHI], ru[MAX_RECTS], rv[MAX_RECTS], rl[MAX_RECTS];
+    for (int b = 0; b < K_PHI; b++) {
+        const double ph = (b + 0.5) * (2.0 * SPH_PI / K_PHI);
+        cph[b] = cos(ph);
+        sph[b] = sin(ph);
+    }
+    for (int k = 0; k < w->n_walls && k < MAX_RECTS; k++) sph_rect_coords(&rects[k], p, &ru[k], &rv[k], &rl[k]);
     double solid = 0.0;
     for (int a = 0; a < K_MU; a++) {
         const double mu = -1.0 + (a + 0.5) * (2.0 / K_MU), st = sqrt(1.0 - mu * mu);
         for (int b = 0; b < K_PHI; b++) {
-            const double ph = (b + 0.5) * (2.0 * SPH_PI / K_PHI);
-            const double dir[3] = {st * cos(ph), st * sin(ph), mu};
+            const double dir[3] = {st * cph[b], st * sph[b], mu};
             double smin = 2.0 * h;
             for (int k = 0; k < w->n_walls; k++) {
                 const sph_rect *r = &rects[k];
                 const double dn = dir[0] * r->n[0] + dir[1] * r->n[1] + dir[2] * r->n[2];
                 if (dn >= 0.0) continue; /* the ray leaves or runs along this wall */
                 double u, v, l;
-                sph_rect_coords(r, p, &u, &v, &l);
+                if (k < MAX_RECTS) u = ru[k], v = rv[k], l = rl[k];
+                else sph_rect_coords(r, p, &u, &v, &l);
                 const double d = l / -dn;
                 if (d < 0.0 || d >= smin) continue;
                 const double hu = u + d * (dir[0] * r->e1[0] + dir[1] * r->e1[1] + dir[2] * r->e1[2]);
