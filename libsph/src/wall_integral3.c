@@ -22,7 +22,7 @@
  * Gauss-Legendre on panels of tau <= 1.5. Near an edge (d small) rho runs from d to the
  * support's edge over a few tau, where alpha would fill its last sliver. Within 2e-12 of
  * sph_wall_integral_rect (test wall_integral_rect_fast). The angles come from atan of ratios,
- * the bounds in tau from logs, and an edge whose line misses the support costs nothing: 1.8x
+ * the bounds in tau from logs, and an edge whose line misses the support costs nothing: 1.6x
  * faster than the form in alpha (its atan2, tan, acos and asinh at every edge) in the 3D still
  * tank's wall stage. */
 #include <math.h>
