@@ -48,6 +48,19 @@ void test_wall_integral_rect_fast(void)
                              sph_rect_integral(kernels[kk], q, 0.25, 1.1, -1.7, 0.4);
             CHECK(fabs(a - b) < 1e-13, "kernel %d q %g: %.17g against halves %.17g", kk, q, a, b);
         }
+    /* a foot a hair from an edge's line (a lattice particle level with an obstacle's face, to
+     * rounding): the form in alpha (before 7a94571) took tan near pi/2 there, worst 1.2e-4 off over
+     * these distances (2e-3 at 1.2e-14 in a random draw); measured now 1.6e-15, bound 1e-11 */
+    double hair = 0.0;
+    for (double d = 1e-15; d < 1e-6; d *= 10.0)
+        for (int side = -1; side <= 1; side += 2) {
+            const double q = 0.0865, u1 = side * d;
+            const double fast = sph_rect_integral(SPH_KERNEL_CUBIC, q, -1.4189, u1, -0.963, 0.0788);
+            const double ref = sph_wall_integral_rect_of(SPH_KERNEL_CUBIC, q, -1.4189, u1, -0.963, 0.0788);
+            hair = fmax(hair, fabs(fast - ref));
+        }
+    MEASURED("fast rectangle integral, a foot 1e-15 .. 1e-7 from an edge's line: worst |error| %.3g", hair);
+    CHECK(hair < 1e-11, "a foot near an edge's line: worst %.3g", hair);
     CHECK(sph_rect_integral(SPH_KERNEL_CUBIC, 2.0, -1, 1, -1, 1) == 0.0, "beyond the support");
     CHECK(isnan(sph_rect_integral(SPH_KERNEL_CUBIC, -0.1, -1, 1, -1, 1)), "q < 0 is NaN");
 }
