@@ -204,7 +204,7 @@ static double pair_rate_max(const sph_world *w, double *rho_max_out)
                     const double dx = xi - px[kk], dy = yi - py[kk], r2 = dx * dx + dy * dy;
                     const double q = (dx * (vxi - pvx[kk]) + dy * (vyi - pvy[kk])) / (r2 + eta2);
                     const int in = (r2 < h2x4) & (r2 > 1e-18);
-                    lane[l] = in & (q > lane[l]) ? q : lane[l];
+                    lane[l] = (in & (q > lane[l])) ? q : lane[l];
                 }
             }
         }
@@ -248,7 +248,7 @@ static double pair_rate_max3(const sph_world *w, double *rho_max_out)
                         const double r2 = dx * dx + dy * dy + dz * dz;
                         const double q = (dx * (vxi - pvx[kk]) + dy * (vyi - pvy[kk]) + dz * (vzi - pvz[kk])) / (r2 + eta2);
                         const int in = (r2 < h2x4) & (r2 > 1e-18);
-                        lane[l] = in & (q > lane[l]) ? q : lane[l];
+                        lane[l] = (in & (q > lane[l])) ? q : lane[l];
                     }
                 }
             }
