@@ -239,6 +239,14 @@ static const signed char kept4[16][SPH_VEC] = {
     {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0}, {0, 1, 2, 0},
     {3, 0, 0, 0}, {0, 3, 0, 0}, {1, 3, 0, 0}, {0, 1, 3, 0}, {2, 3, 0, 0}, {0, 2, 3, 0}, {1, 2, 3, 0}, {0, 1, 2, 3}};
 
+/* an entry the kernel takes (fluid_lanes.h's `in`): inside the support, not the particle itself, fluid */
+static inline long long listed3(double xi, double yi, double zi, const sph_packed *pk, int kk, double h2x4)
+{
+    const double dx = xi - pk->x[kk], dy = yi - pk->y[kk], dz = zi - pk->z[kk];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    return (r2 < h2x4) & (r2 > 0.0) & (pk->fluid[kk] != 0.0);
+}
+
 /* fluid_pairs_half of entry ps, on the entries of its runs inside its support, listed and copied */
 static SPH_ALWAYS_INLINE void fluid_pairs_gathered3(gathered3 *gb, const sph_pair_consts *k, const sph_packed *pk,
                                                     int ps, const int *rb, const int *re, int nrun, int model,
@@ -246,34 +254,28 @@ static SPH_ALWAYS_INLINE void fluid_pairs_gathered3(gathered3 *gb, const sph_pai
                                                     double mass, double *nu_out, long *pairs_out)
 {
     const double xi = pk->x[ps], yi = pk->y[ps], zi = pk->z[ps], h2x4 = k->h2x4;
-    const double *restrict px = pk->x, *restrict py = pk->y, *restrict pz = pk->z, *restrict pfl = pk->fluid;
     gathered3_take(gb, 0, pk, ps);
-    double own[5] = {0.0, 0.0, 0.0, 0.0, 0.0}; /* the particle's sums, list by list */
+    /* slot 0 sums the particle's own share over its lists (the kernel adds each list's to it) */
+    gb->ax[0] = gb->ay[0] = gb->az[0] = gb->dr[0] = gb->dd[0] = 0.0;
     int run = 0, kk = nrun ? rb[0] : 0;
     while (run < nrun) {
         int n = 0;
         while (run < nrun && n < GATHER3) {
             /* n grows by one an entry at most: GATHER3 - n more entries cannot overflow */
             const int lim = re[run] - kk < GATHER3 - n ? re[run] : kk + (GATHER3 - n);
-            /* inside the support as the kernel tests it (r2 < 4h^2, not itself, fluid), a vector at a time:
-             * the mask's row of kept4 lists the entries kept, every lane written, n moved by their count */
+            /* a vector at a time: the mask's row of kept4 lists the entries kept, every lane written,
+             * n moved by their count */
             for (; kk + SPH_VEC <= lim; kk += SPH_VEC) {
                 long long in[SPH_VEC]; /* as wide as a double: one vector of compares */
 #pragma omp simd
-                for (int l = 0; l < SPH_VEC; l++) {
-                    const double dx = xi - px[kk + l], dy = yi - py[kk + l], dz = zi - pz[kk + l];
-                    const double r2 = dx * dx + dy * dy + dz * dz;
-                    in[l] = (r2 < h2x4) & (r2 > 0.0) & (pfl[kk + l] != 0.0);
-                }
+                for (int l = 0; l < SPH_VEC; l++) in[l] = listed3(xi, yi, zi, pk, kk + l, h2x4);
                 const int bits = (int)(in[0] | in[1] << 1 | in[2] << 2 | in[3] << 3);
                 for (int l = 0; l < SPH_VEC; l++) gb->at[n + l] = kk + kept4[bits][l];
                 n += (int)(in[0] + in[1] + in[2] + in[3]); /* not from the table: n's chain stays one add */
             }
             for (; kk < lim; kk++) {
-                const double dx = xi - px[kk], dy = yi - py[kk], dz = zi - pz[kk];
-                const double r2 = dx * dx + dy * dy + dz * dz;
                 gb->at[n] = kk;
-                n += (r2 < h2x4) & (r2 > 0.0) & (pfl[kk] != 0.0);
+                n += (int)listed3(xi, yi, zi, pk, kk, h2x4);
             }
             if (kk >= re[run] && ++run < nrun) kk = rb[run];
         }
@@ -284,7 +286,6 @@ static SPH_ALWAYS_INLINE void fluid_pairs_gathered3(gathered3 *gb, const sph_pai
             gb->vx[q] = gb->vy[q] = gb->vz[q] = gb->pr[q] = 0.0;
             gb->rho[q] = 1.0;
         }
-        gb->ax[0] = gb->ay[0] = gb->az[0] = gb->dr[0] = gb->dd[0] = 0.0;
         const int b0 = 1, e0 = 1 + n;
         fluid_pairs_half(k, &gb->view, 0, &b0, &e0, 1, model, kern, forms, 1, 1, diff, hgv[0], hgv[1], hgv[2], mass,
                          nu_out, pairs_out);
@@ -293,9 +294,9 @@ static SPH_ALWAYS_INLINE void fluid_pairs_gathered3(gathered3 *gb, const sph_pai
             pk->ax[e] += gb->ax[q], pk->ay[e] += gb->ay[q], pk->az[e] += gb->az[q];
             pk->dr[e] += gb->dr[q], pk->dd[e] += gb->dd[q];
         }
-        own[0] += gb->ax[0], own[1] += gb->ay[0], own[2] += gb->az[0], own[3] += gb->dr[0], own[4] += gb->dd[0];
     }
-    pk->ax[ps] += own[0], pk->ay[ps] += own[1], pk->az[ps] += own[2], pk->dr[ps] += own[3], pk->dd[ps] += own[4];
+    pk->ax[ps] += gb->ax[0], pk->ay[ps] += gb->ay[0], pk->az[ps] += gb->az[0];
+    pk->dr[ps] += gb->dr[0], pk->dd[ps] += gb->dd[0];
 }
 
 #define FLUID_LOOP(MODEL, KERN, FORMS)                                                                            \

@@ -126,7 +126,7 @@ double sph_rect_integral(sph_kernel kern, double q, double u0, double u1, double
     for (int k = 0; k < 4; k++) all_real &= real[k] = dist[k] * dist[k] > 1e-28 * len2[k];
     /* the angle the edges turn through about the foot: 2 pi inside, 0 outside, else their sum */
     double turn;
-    if (all_real && u0 < 0.0 && u1 > 0.0 && v0 < 0.0 && v1 > 0.0) turn = 6.28318530717958647692; /* 2 pi */
+    if (all_real && u0 < 0.0 && u1 > 0.0 && v0 < 0.0 && v1 > 0.0) turn = 2.0 * SPH_PI;
     else if (all_real && (u0 > 0.0 || u1 < 0.0 || v0 > 0.0 || v1 < 0.0)) turn = 0.0;
     else {
         turn = 0.0;
