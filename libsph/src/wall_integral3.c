@@ -22,9 +22,9 @@
  * Gauss-Legendre on panels of tau <= 1.5. Near an edge (d small) rho runs from d to the
  * support's edge over a few tau, where alpha would fill its last sliver. Within 2e-12 of
  * sph_wall_integral_rect (test wall_integral_rect_fast). The angles come from atan of ratios,
- * the bounds in tau from logs, and an edge whose line misses the support costs nothing: 1.6x
- * faster than the form in alpha (its atan2, tan, acos and asinh at every edge) in the 3D still
- * tank's wall stage. */
+ * the bounds in tau from logs, and an edge whose line misses the support (or touches it, clipped
+ * to the disc's square) costs nothing: 2x faster than the form in alpha (its atan2, tan, acos and
+ * asinh at every edge) in the 3D still tank's wall stage. */
 #include <math.h>
 
 #include "internal.h"
@@ -75,13 +75,15 @@ static double piece(sph_kernel kern, double q2, double mq, double d, double knot
 
 /* An edge's line at distance d from the foot, from t = a to t = b > a along it (t from the
  * perpendicular's foot on the line): int [M(s) - M(2)] dalpha, zero where the line is outside the
- * support's disc (radius R, rad2 = R^2 = 4 - q^2). Inside it, as smooth_piece's integral of
+ * support's disc (radius rad = R, rad2 = 4 - q^2). Inside it, as smooth_piece's integral of
  * M(s) - M(q) less [M(2) - M(q)] times the angle there. */
-static double edge_part(sph_kernel kern, double q2, double mq, double m2, double rad2, double d, double a,
-                        double b)
+static double edge_part(sph_kernel kern, double q2, double mq, double m2, double rad, double rad2, double d,
+                        double a, double b)
 {
     const double d2 = d * d;
-    if (d2 >= rad2) return 0.0;
+    /* d >= R as well as d^2 >= R^2: an edge clipped to the disc's square has d = R exactly, its line
+     * tangent, while R^2 rounded may fall short of 4 - q^2 and leave it a sliver of chord */
+    if (d >= rad || d2 >= rad2) return 0.0;
     const double chord = sqrt(rad2 - d2); /* the line's half chord in the disc */
     if (b <= -chord || a >= chord) return 0.0;
     const double out = log((sqrt(rad2) + chord) / d); /* tau_out = acosh(R / d) */
@@ -135,6 +137,6 @@ double sph_rect_integral(sph_kernel kern, double q, double u0, double u1, double
     }
     double sum = (m2 - mq) * turn;
     for (int k = 0; k < 4; k++)
-        if (real[k]) sum += sign[k] * edge_part(kern, q2, mq, m2, rad2, dist[k], ta[k], tb[k]);
+        if (real[k]) sum += sign[k] * edge_part(kern, q2, mq, m2, rad, rad2, dist[k], ta[k], tb[k]);
     return scale * sum;
 }
