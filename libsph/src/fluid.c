@@ -15,23 +15,8 @@
 
 #include "fluid_lanes.h"
 
-/* SPS stress of Dalrymple & Rogers (2006): with S the strain rate,
- * tau / rho = nu_t (2 S - 2/3 tr(S) I) - 2/3 C_I D^2 |S|^2 I,
- * nu_t = (C_s D)^2 |S|, |S| = sqrt(2 S:S), D = d0. The velocity gradient is
- * grad v_i = sum_j (m_j / rho_j) (v_j - v_i) (x) grad_i W_ij. */
-static inline double sps_tau(double cs2, double ci, double gxx, double gxy, double gyx, double gyy, double *txx,
-                             double *txy, double *tyy)
-{
-    const double sxx = gxx, syy = gyy, sxy = 0.5 * (gxy + gyx);
-    const double s2 = 2.0 * (sxx * sxx + syy * syy + 2.0 * sxy * sxy); /* |S|^2 */
-    const double nut = cs2 * sqrt(s2), tr = sxx + syy;
-    const double iso = -(2.0 / 3.0) * ci * s2;
-    *txx = nut * (2.0 * sxx - (2.0 / 3.0) * tr) + iso;
-    *tyy = nut * (2.0 * syy - (2.0 / 3.0) * tr) + iso;
-    *txy = nut * 2.0 * sxy;
-    return nut;
-}
-
+/* Each fluid particle's SPS stress / rho (pair.h, sph_sps_tau) from its velocity gradient
+ * grad v_i = sum_j (m_j / rho_j) (v_j - v_i) (x) grad_i W_ij; returns the largest nu_t. */
 static double sps_stress(sph_world *w)
 {
     double nut_max = 0.0;
@@ -61,7 +46,12 @@ static double sps_stress(sph_world *w)
                 gyy += vF * uy * dy;
             }
         }
-        const double nut = sps_tau(cs2, ci, gxx, gxy, gyx, gyy, &txx[i], &txy[i], &tyy[i]);
+        const double gs[6] = {gxx, gyy, 0.0, gxy + gyx, 0.0, 0.0};
+        double tau[6];
+        const double nut = sph_sps_tau(cs2, ci, gs, tau); /* pair.h */
+        txx[i] = tau[0];
+        txy[i] = tau[1];
+        tyy[i] = tau[2];
         if (nut > nut_max) nut_max = nut;
     }
     return nut_max;
@@ -255,7 +245,8 @@ void sph_xsph_fluid(sph_world *w)
 void sph_packed_free(sph_packed *pk)
 {
     double **a[] = {&pk->x, &pk->y, &pk->vx, &pk->vy, &pk->rho, &pk->pr, &pk->fluid, &pk->ax, &pk->ay, &pk->dr,
-                    &pk->dd, &pk->tau_xx, &pk->tau_xy, &pk->tau_yy, &pk->z, &pk->vz, &pk->az};
+                    &pk->dd, &pk->tau_xx, &pk->tau_xy, &pk->tau_yy, &pk->tau_xz, &pk->tau_yz, &pk->tau_zz,
+                    &pk->z, &pk->vz, &pk->az};
     for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) free(*a[k]);
     free(pk->row_fluid);
     memset(pk, 0, sizeof *pk);
@@ -293,7 +284,8 @@ sph_status sph_pack(sph_world *w)
         sph_packed_free(pk);
         pk->row_fluid = rf;
         pk->row_capacity = rc;
-        /* the SPS columns (2D only) and the z columns (3D only): 24 bytes a particle each, held only where needed */
+        /* the SPS columns (3 in 2D, 6 in 3D) and the z columns (3D only): 8 bytes a particle each, held only where
+         * needed */
         const int sps = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS, d3 = w->dim == 3;
         const struct {
             double **col;
@@ -301,6 +293,7 @@ sph_status sph_pack(sph_world *w)
         } a[] = {{&pk->x, 1},  {&pk->y, 1},  {&pk->vx, 1}, {&pk->vy, 1}, {&pk->rho, 1},    {&pk->pr, 1},
                  {&pk->fluid, 1}, {&pk->ax, 1}, {&pk->ay, 1}, {&pk->dr, 1}, {&pk->dd, 1},
                  {&pk->tau_xx, sps}, {&pk->tau_xy, sps}, {&pk->tau_yy, sps},
+                 {&pk->tau_xz, sps && d3}, {&pk->tau_yz, sps && d3}, {&pk->tau_zz, sps && d3},
                  {&pk->z, d3}, {&pk->vz, d3}, {&pk->az, d3}};
         for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) {
             if (!a[k].needed) continue;
@@ -337,58 +330,6 @@ sph_status sph_pack(sph_world *w)
         pk->row_fluid[r] = fluid;
     }
     return SPH_OK;
-}
-
-/* The SPS strain-rate pass (Dalrymple & Rogers 2006; sps_stress above) on the
- * same half-block runs as fluid_pairs_half: each fluid pair once, the velocity
- * gradient grad v_i = sum_j (m_j / rho_j) (v_j - v_i) (x) grad_i W_ij. Both
- * particles see the same tensor P = F (v_j - v_i) (x) (x_i - x_j), since
- * (v_i - v_j) (x) (x_j - x_i) = P: i adds (m / rho_j) P, j adds (m / rho_i) P.
- * The strain rate needs g_xx, g_yy and g_xy + g_yx only (g_ab = d v_a / d x_b):
- * they go to the packed ax, ay and dr. */
-static SPH_ALWAYS_INLINE void strain_pairs_half(const sph_pair_consts *k, const sph_packed *pk, int s, const int *rb,
-                                                const int *re, int nrun, int kern, double mass)
-{
-    const double *restrict px = pk->x, *restrict py = pk->y, *restrict pvx = pk->vx, *restrict pvy = pk->vy,
-                           *restrict prh = pk->rho, *restrict pfl = pk->fluid;
-    double *restrict bxx = pk->ax, *restrict byy = pk->ay, *restrict bsh = pk->dr;
-    const double xi = px[s], yi = py[s], vxi = pvx[s], vyi = pvy[s], vi = mass / prh[s];
-    const double inv_h = 1.0 / k->h, h2x4 = k->h2x4, fr = k->fr_scale;
-    double sxx[SPH_VEC] = {0}, syy[SPH_VEC] = {0}, ssh[SPH_VEC] = {0};
-    for (int run = 0; run < nrun; run++) {
-        for (int kv = rb[run]; kv < re[run]; kv += SPH_VEC) {
-#pragma omp simd
-            for (int l = 0; l < SPH_VEC; l++) {
-                const int kk = kv + l;
-                const double dx = xi - px[kk], dy = yi - py[kk];
-                const double r2 = dx * dx + dy * dy;
-                const int in = (r2 < h2x4) & (r2 > 0.0) & (pfl[kk] != 0.0);
-                const double r2s = in ? r2 : 1.0;
-                const double q = sqrt(r2s) * inv_h, rhoj = prh[kk];
-                /* one division for 1/q and 1/rho_j */
-                const double inv = 1.0 / (q * rhoj), inv_q = inv * rhoj, inv_rho = inv * q;
-                const double F = in ? fr * lane_fq(kern, q, inv_q) : 0.0; /* F = W'/r */
-                const double ux = pvx[kk] - vxi, uy = pvy[kk] - vyi;
-                const double pxx = F * ux * dx, pyy = F * uy * dy, psh = F * (ux * dy + uy * dx);
-                const double vj = mass * inv_rho;
-                sxx[l] += vj * pxx;
-                syy[l] += vj * pyy;
-                ssh[l] += vj * psh;
-                bxx[kk] += vi * pxx;
-                byy[kk] += vi * pyy;
-                bsh[kk] += vi * psh;
-            }
-        }
-    }
-    double txx = 0.0, tyy = 0.0, tsh = 0.0;
-    for (int l = 0; l < SPH_VEC; l++) {
-        txx += sxx[l];
-        tyy += syy[l];
-        tsh += ssh[l];
-    }
-    bxx[s] += txx;
-    byy[s] += tyy;
-    bsh[s] += tsh;
 }
 
 /* The fluid particles in the rows of one colour: cy = colour + (SPH_ROW_SPLIT + 1) m. */
@@ -474,7 +415,7 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
                               &pairs))
 
 /* SPS on the fast path: the velocity gradients by strain_pairs_half, then
- * each fluid entry's tau (sps_tau, as sps_stress) into the packed columns,
+ * each fluid entry's tau (pair.h, sph_sps_tau, as sps_stress) into the packed columns,
  * which the momentum pass reads. Returns the largest eddy viscosity nu_t. */
 static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
 {
@@ -489,10 +430,11 @@ static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
     const double two_h = 2.0 * w->h, margin_x = 1e-6 * cell_x, margin_y = 1e-6 * cell_y;
     double visc_max = 0.0; /* ROW_LOOP's reductions; the strain pass sets neither */
     long pairs = 0;
+    const strain_columns sums = {pk->ax, pk->ay, NULL, pk->dr, NULL, NULL}; /* g_xx, g_yy, g_xy + g_yx */
     if (w->kernel == SPH_KERNEL_WENDLAND) {
-        ROW_LOOP(strain_pairs_half(&k, pk, ps, rb, re, nrun, SPH_KERNEL_WENDLAND, mass))
+        ROW_LOOP(strain_pairs_half(&k, pk, ps, rb, re, nrun, SPH_KERNEL_WENDLAND, 0, 0, mass, sums))
     } else {
-        ROW_LOOP(strain_pairs_half(&k, pk, ps, rb, re, nrun, SPH_KERNEL_CUBIC, mass))
+        ROW_LOOP(strain_pairs_half(&k, pk, ps, rb, re, nrun, SPH_KERNEL_CUBIC, 0, 0, mass, sums))
     }
     const double cs2 = (w->sps_cs * w->d0) * (w->sps_cs * w->d0), ci = w->sps_ci * w->d0 * w->d0;
     const int *idx = g->index;
@@ -504,8 +446,11 @@ static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
             double txx = 0.0, txy = 0.0, tyy = 0.0;
             if (q < ke && idx[q - r * pad] < nf) {
                 const int j = idx[q - r * pad];
-                /* g_xy + g_yx as g_xy, g_yx = 0: sps_tau takes their mean */
-                const double nut = sps_tau(cs2, ci, pk->ax[q], pk->dr[q], 0.0, pk->ay[q], &txx, &txy, &tyy);
+                /* the strain pass's g_xx, g_yy and g_xy + g_yx */
+                const double gs[6] = {pk->ax[q], pk->ay[q], 0.0, pk->dr[q], 0.0, 0.0};
+                double tau[6];
+                const double nut = sph_sps_tau(cs2, ci, gs, tau);
+                txx = tau[0], txy = tau[1], tyy = tau[2];
                 if (nut > nut_max) nut_max = nut;
                 w->tau[0][j] = txx;
                 w->tau[1][j] = txy;

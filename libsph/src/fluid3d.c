@@ -1,7 +1,7 @@
 /* The fluid's particle-particle rates in 3D: the same equations as fluid.c's
- * (momentum Eq. 8 with the chosen viscosity, continuity Eq. 9, the density
- * flux of Eq. 16, and the Shepard filter and XSPH), with z. No periodic
- * images and no SPS in 3D (world.c refuses them).
+ * (momentum Eq. 8 with the chosen viscosity, SPS's stress of six components,
+ * continuity Eq. 9, the density flux of Eq. 16, and the Shepard filter and
+ * XSPH), with z.
  *
  * The fast loop is fluid.c's, one dimension up: each pair once on the packed
  * copy (fluid_lanes.h), a particle with the later entries of its own (y, z)
@@ -16,6 +16,44 @@
 #include <math.h>
 
 #include "fluid_lanes.h"
+
+/* Each fluid particle's SPS stress / rho (pair.h, sph_sps_tau, six components) from its velocity
+ * gradient grad v_i = sum_j (m_j / rho_j) (v_j - v_i) (x) grad_i W_ij, as fluid.c's sps_stress;
+ * returns the largest nu_t. */
+static double sps_stress3(sph_world *w)
+{
+    const int nf = w->n_fluid, *src = w->source; /* a periodic image stands for its source (periodic.c) */
+    const sph_grid *g = &w->grid;
+    const sph_pair_consts k = sph_pair_setup(w);
+    const double *const *pos = (const double *const *)w->pos, *const *vel = (const double *const *)w->vel;
+    const double *rho = w->rho, *m = w->mass;
+    const double cs2 = (w->sps_cs * w->d0) * (w->sps_cs * w->d0), ci = w->sps_ci * w->d0 * w->d0;
+    const double two_h = 2.0 * w->h;
+    double nut_max = 0.0;
+#pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : nut_max)
+    for (int i = 0; i < nf; i++) {
+        const double pi3[3] = {pos[0][i], pos[1][i], pos[2][i]}, vi[3] = {vel[0][i], vel[1][i], vel[2][i]};
+        double gr[3][3] = {{0.0}}; /* g_ab = d v_a / d x_b */
+        const cell_block3 b = block_of3(g, i);
+        SPH_FOR_SUPPORT3(g, b, pi3, two_h, kk) {
+            const int j = g->index[kk];
+            if (j == i || src[j] >= nf) continue;
+            const double dx[3] = {pi3[0] - pos[0][j], pi3[1] - pos[1][j], pi3[2] - pos[2][j]};
+            const double r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+            if (r2 >= k.h2x4 || r2 == 0.0) continue;
+            const double vF = m[j] / rho[j] * sph_pair_F(&k, r2);
+            for (int a = 0; a < 3; a++)
+                for (int c = 0; c < 3; c++) gr[a][c] += vF * (vel[a][j] - vi[a]) * dx[c];
+        }
+        const double gs[6] = {gr[0][0], gr[1][1], gr[2][2], gr[0][1] + gr[1][0], gr[0][2] + gr[2][0],
+                              gr[1][2] + gr[2][1]};
+        double tau[6];
+        const double nut = sph_sps_tau(cs2, ci, gs, tau);
+        for (int c = 0; c < 6; c++) w->tau[c][i] = tau[c];
+        if (nut > nut_max) nut_max = nut;
+    }
+    return nut_max;
+}
 
 static void fluid_rates_reference3(sph_world *w)
 {
@@ -32,7 +70,9 @@ static void fluid_rates_reference3(sph_world *w)
     double *acc[3] = {w->rates.acc[0], w->rates.acc[1], w->rates.acc[2]};
     double *dr = w->rates.drho, *dd = w->rates.diff_diag;
     const double two_h = 2.0 * w->h;
-    double visc_max = 0.0;
+    const int sps = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS;
+    double visc_max = sps ? sps_stress3(w) : 0.0; /* the eddy viscosity of SPS bounds dt too */
+    const double *const *tau = (const double *const *)w->tau;
     long pairs = 0;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : visc_max) reduction(+ : pairs)
     for (int i = 0; i < nf; i++) {
@@ -52,6 +92,17 @@ static void fluid_rates_reference3(sph_world *w)
             const double dv[3] = {vi[0] - vel[0][j], vi[1] - vel[1][j], vi[2] - vel[2][j]};
             const double nu = sph_pair_momentum3(&k, F, dx, r2, dv, rhoi, rhoj, pri, p[j] / (rhoj * rhoj), mj, sa);
             if (nu > numax) numax = nu;
+            if (sps) {
+                /* sum m_j (tau_i / rho_i^2 + tau_j / rho_j^2) . grad W, tau stored as stress / rho
+                 * (xx, xy, yy, xz, yz, zz) */
+                const double ri = 1.0 / rhoi, rj = 1.0 / rhoj, mF = mj * F;
+                const int sj = src[j];
+                double t[6];
+                for (int c = 0; c < 6; c++) t[c] = tau[c][i] * ri + tau[c][sj] * rj;
+                sa[0] += mF * (t[0] * dx[0] + t[1] * dx[1] + t[3] * dx[2]);
+                sa[1] += mF * (t[1] * dx[0] + t[2] * dx[1] + t[4] * dx[2]);
+                sa[2] += mF * (t[3] * dx[0] + t[4] * dx[1] + t[5] * dx[2]);
+            }
             const double vr = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
             /* Eq. 9 plus the density flux of Eq. 16 */
             sdr += sph_pair_continuity(&k, mj * F * vr, rhoi, rhoj) +
@@ -212,6 +263,8 @@ typedef struct gathered3 {
     double x[GATHER3_SLOTS], y[GATHER3_SLOTS], z[GATHER3_SLOTS], vx[GATHER3_SLOTS], vy[GATHER3_SLOTS],
         vz[GATHER3_SLOTS], rho[GATHER3_SLOTS], pr[GATHER3_SLOTS], fluid[GATHER3_SLOTS];
     double ax[GATHER3_SLOTS], ay[GATHER3_SLOTS], az[GATHER3_SLOTS], dr[GATHER3_SLOTS], dd[GATHER3_SLOTS];
+    /* SPS only: the stress / rho^2 columns the rates read, and the strain pass's six sums (its columns) */
+    double tau[6][GATHER3_SLOTS], strain[6][GATHER3_SLOTS];
     int at[GATHER3]; /* the packed entry of slot 1 + m; the vector-wide listing writes 3 past n, below GATHER3 */
 } gathered3;
 
@@ -224,14 +277,30 @@ static void gathered3_init(gathered3 *gb)
     /* every gathered entry is fluid; the padding's r2 is out of reach whatever its flag */
     for (int q = 0; q < GATHER3_SLOTS; q++) gb->fluid[q] = 1.0;
     v->ax = gb->ax, v->ay = gb->ay, v->az = gb->az, v->dr = gb->dr, v->dd = gb->dd;
+    v->tau_xx = gb->tau[0], v->tau_xy = gb->tau[1], v->tau_yy = gb->tau[2];
+    v->tau_xz = gb->tau[3], v->tau_yz = gb->tau[4], v->tau_zz = gb->tau[5];
+    for (int c = 0; c < 6; c++)
+        for (int q = 0; q < GATHER3_SLOTS; q++) gb->tau[c][q] = 0.0; /* the padding's, finite */
 }
 
-/* slot q <- packed entry e */
-static inline void gathered3_take(gathered3 *gb, int q, const sph_packed *pk, int e)
+/* The packed copy's six SPS columns, in sph_sps_tau's order (xx, xy, yy, xz, yz, zz); the strain
+ * pass sums into them (strain_pairs_half's g_xx, g_xy + g_yx, g_yy, ...) before they hold the stress. */
+static inline void packed_tau_columns(const sph_packed *pk, double *col[6])
+{
+    col[0] = pk->tau_xx, col[1] = pk->tau_xy, col[2] = pk->tau_yy;
+    col[3] = pk->tau_xz, col[4] = pk->tau_yz, col[5] = pk->tau_zz;
+}
+
+/* slot q <- packed entry e; with_tau (a constant): SPS's stress too */
+static inline void gathered3_take(gathered3 *gb, int q, const sph_packed *pk, int e, int with_tau)
 {
     gb->x[q] = pk->x[e], gb->y[q] = pk->y[e], gb->z[q] = pk->z[e];
     gb->vx[q] = pk->vx[e], gb->vy[q] = pk->vy[e], gb->vz[q] = pk->vz[e];
     gb->rho[q] = pk->rho[e], gb->pr[q] = pk->pr[e];
+    if (with_tau) {
+        gb->tau[0][q] = pk->tau_xx[e], gb->tau[1][q] = pk->tau_xy[e], gb->tau[2][q] = pk->tau_yy[e];
+        gb->tau[3][q] = pk->tau_xz[e], gb->tau[4][q] = pk->tau_yz[e], gb->tau[5][q] = pk->tau_zz[e];
+    }
 }
 
 /* the lanes a 4-bit mask keeps, in order */
@@ -247,16 +316,32 @@ static inline long long listed3(double xi, double yi, double zi, const sph_packe
     return (r2 < h2x4) & (r2 > 0.0) & (pk->fluid[kk] != 0.0);
 }
 
-/* fluid_pairs_half of entry ps, on the entries of its runs inside its support, listed and copied */
-static SPH_ALWAYS_INLINE void fluid_pairs_gathered3(gathered3 *gb, const sph_pair_consts *k, const sph_packed *pk,
-                                                    int ps, const int *rb, const int *re, int nrun, int model,
-                                                    int kern, int forms, double diff, const double hgv[3],
-                                                    double mass, double *nu_out, long *pairs_out)
+/* The passes the listed pairs serve: the rates (fluid_pairs_half) and SPS's strain (strain_pairs_half). */
+enum { PASS_RATES, PASS_STRAIN };
+
+/* The pass of entry ps, on the entries of its runs inside its support, listed and copied; each
+ * neighbour's share added to its packed entry: the rates' to ax .. dd, the strain's to the SPS
+ * columns (packed_tau_columns). `pass` and the rest but the data are constants at each call site. */
+static SPH_ALWAYS_INLINE void pairs_gathered3(gathered3 *gb, const sph_pair_consts *k, const sph_packed *pk, int ps,
+                                              const int *rb, const int *re, int nrun, int pass, int model, int kern,
+                                              int forms, double diff, const double hgv[3], double mass,
+                                              double *nu_out, long *pairs_out)
 {
     const double xi = pk->x[ps], yi = pk->y[ps], zi = pk->z[ps], h2x4 = k->h2x4;
-    gathered3_take(gb, 0, pk, ps);
+    const int with_tau = pass == PASS_RATES && model == SPH_VISCOSITY_LAMINAR_SPS;
+    double *sums[6] = {NULL}, *out[6] = {NULL}; /* the strain pass's: slots' sums, packed columns */
+    if (pass == PASS_STRAIN) {
+        packed_tau_columns(pk, out);
+        for (int c = 0; c < 6; c++) sums[c] = gb->strain[c];
+    }
+    /* strain_pairs_half's columns, in sph_sps_tau's order */
+    const strain_columns cols = {sums[0], sums[2], sums[5], sums[1], sums[3], sums[4]};
+    gathered3_take(gb, 0, pk, ps, with_tau);
     /* slot 0 sums the particle's own share over its lists (the kernel adds each list's to it) */
-    gb->ax[0] = gb->ay[0] = gb->az[0] = gb->dr[0] = gb->dd[0] = 0.0;
+    if (pass == PASS_RATES)
+        gb->ax[0] = gb->ay[0] = gb->az[0] = gb->dr[0] = gb->dd[0] = 0.0;
+    else
+        for (int c = 0; c < 6; c++) sums[c][0] = 0.0;
     int run = 0, kk = nrun ? rb[0] : 0;
     while (run < nrun) {
         int n = 0;
@@ -280,28 +365,91 @@ static SPH_ALWAYS_INLINE void fluid_pairs_gathered3(gathered3 *gb, const sph_pai
             if (kk >= re[run] && ++run < nrun) kk = rb[run];
         }
         if (n == 0) continue;
-        for (int m = 0; m < n; m++) gathered3_take(gb, 1 + m, pk, gb->at[m]);
+        for (int m = 0; m < n; m++) gathered3_take(gb, 1 + m, pk, gb->at[m], with_tau);
         for (int q = 1 + n; q < 1 + (n + SPH_VEC - 1) / SPH_VEC * SPH_VEC; q++) { /* far away, as sph_pack's padding */
             gb->x[q] = gb->y[q] = gb->z[q] = 1e300;
             gb->vx[q] = gb->vy[q] = gb->vz[q] = gb->pr[q] = 0.0;
             gb->rho[q] = 1.0;
         }
         const int b0 = 1, e0 = 1 + n;
-        fluid_pairs_half(k, &gb->view, 0, &b0, &e0, 1, model, kern, forms, 1, 1, diff, hgv[0], hgv[1], hgv[2], mass,
-                         nu_out, pairs_out);
-        for (int m = 0; m < n; m++) {
-            const int e = gb->at[m], q = 1 + m;
-            pk->ax[e] += gb->ax[q], pk->ay[e] += gb->ay[q], pk->az[e] += gb->az[q];
-            pk->dr[e] += gb->dr[q], pk->dd[e] += gb->dd[q];
+        if (pass == PASS_RATES) {
+            fluid_pairs_half(k, &gb->view, 0, &b0, &e0, 1, model, kern, forms, 1, 1, diff, hgv[0], hgv[1], hgv[2],
+                             mass, nu_out, pairs_out);
+            for (int m = 0; m < n; m++) {
+                const int e = gb->at[m], q = 1 + m;
+                pk->ax[e] += gb->ax[q], pk->ay[e] += gb->ay[q], pk->az[e] += gb->az[q];
+                pk->dr[e] += gb->dr[q], pk->dd[e] += gb->dd[q];
+            }
+        } else {
+            strain_pairs_half(k, &gb->view, 0, &b0, &e0, 1, kern, 1, 1, mass, cols);
+            for (int m = 0; m < n; m++)
+                for (int c = 0; c < 6; c++) out[c][gb->at[m]] += sums[c][1 + m];
         }
     }
-    pk->ax[ps] += gb->ax[0], pk->ay[ps] += gb->ay[0], pk->az[ps] += gb->az[0];
-    pk->dr[ps] += gb->dr[0], pk->dd[ps] += gb->dd[0];
+    if (pass == PASS_RATES) {
+        pk->ax[ps] += gb->ax[0], pk->ay[ps] += gb->ay[0], pk->az[ps] += gb->az[0];
+        pk->dr[ps] += gb->dr[0], pk->dd[ps] += gb->dd[0];
+    } else {
+        for (int c = 0; c < 6; c++) out[c][ps] += sums[c][0];
+    }
 }
 
 #define FLUID_LOOP(MODEL, KERN, FORMS)                                                                            \
-    ROW_LOOP3(fluid_pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, MODEL, KERN, FORMS, diff, hgv, mass,         \
-                                    &visc_max, &pairs))
+    ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_RATES, MODEL, KERN, FORMS, diff, hgv, mass,   \
+                              &visc_max, &pairs))
+
+/* SPS on the fast path (fluid.c's sps_stress_packed, in 3D): the velocity gradients by the strain
+ * pass into the packed SPS columns, then each fluid entry's stress (pair.h, sph_sps_tau) into
+ * them, / rho^2, for the rates to read, and / rho into w->tau. Returns the largest nu_t. */
+static double sps_stress_packed3(sph_world *w, const sph_pair_consts *kp)
+{
+    const sph_pair_consts k = *kp;
+    const int nf = w->n_fluid;
+    const sph_grid *g = &w->grid;
+    const sph_packed *pk = &w->packed;
+    const int ncx = g->ncell[0], ncy = g->ncell[1], pad = SPH_ROW_PAD, rows = pk->rows;
+    const half3_geometry geo = half3_geometry_of(g, 2.0 * w->h);
+    const double mass = w->mass[0], diff = 0.0, hgv[3] = {0.0, 0.0, 0.0};
+    double *col[6];
+    packed_tau_columns(pk, col);
+    const int npk = g->cell_start[g->total_cells] + rows * pad;
+#pragma omp parallel for schedule(static) num_threads(w->n_threads)
+    for (int q = 0; q < npk; q++)
+        for (int c = 0; c < 6; c++) col[c][q] = 0.0;
+    double visc_max = 0.0; /* ROW_LOOP3's reductions; the strain pass sets neither */
+    long pairs = 0;
+    if (w->kernel == SPH_KERNEL_WENDLAND) {
+        ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_STRAIN, SPH_VISCOSITY_LAMINAR_SPS,
+                                  SPH_KERNEL_WENDLAND, 0, diff, hgv, mass, &visc_max, &pairs))
+    } else {
+        ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_STRAIN, SPH_VISCOSITY_LAMINAR_SPS,
+                                  SPH_KERNEL_CUBIC, 0, diff, hgv, mass, &visc_max, &pairs))
+    }
+    const double cs2 = (w->sps_cs * w->d0) * (w->sps_cs * w->d0), ci = w->sps_ci * w->d0 * w->d0;
+    const int *idx = g->index;
+    double nut_max = 0.0;
+#pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : nut_max)
+    for (int r = 0; r < rows; r++) {
+        const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
+        for (int kk = kb; kk < ke; kk++) {
+            const int j = idx[kk], q = kk + off;
+            if (j >= nf) continue; /* a wall entry keeps its zeros */
+            /* the strain pass's g_xx, g_yy, g_zz, g_xy + g_yx, g_xz + g_zx, g_yz + g_zy */
+            const double gs[6] = {col[0][q], col[2][q], col[5][q], col[1][q], col[3][q], col[4][q]};
+            double tau[6];
+            const double nut = sph_sps_tau(cs2, ci, gs, tau);
+            if (nut > nut_max) nut_max = nut;
+            const double ri = 1.0 / pk->rho[q]; /* tau is stored / rho; the pair term wants / rho^2 */
+            for (int c = 0; c < 6; c++) {
+                w->tau[c][j] = tau[c];
+                col[c][q] = tau[c] * ri;
+            }
+        }
+    }
+    (void)visc_max;
+    (void)pairs;
+    return nut_max;
+}
 
 /* The fast path: each pair once, on the packed copy (sph_pack). */
 static void fluid_rates_packed3(sph_world *w)
@@ -321,7 +469,8 @@ static void fluid_rates_packed3(sph_world *w)
     const int npk = g->cell_start[g->total_cells] + rows * pad;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
     for (int q = 0; q < npk; q++) pk->ax[q] = pk->ay[q] = pk->az[q] = pk->dr[q] = pk->dd[q] = 0.0;
-    double visc_max = 0.0;
+    /* the eddy viscosity of SPS bounds dt too */
+    double visc_max = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS ? sps_stress_packed3(w, &k) : 0.0;
     long pairs = 0;
     if (forms)
         FLUID_LOOPS(1)
@@ -348,7 +497,9 @@ static void fluid_rates_packed3(sph_world *w)
 
 void sph_fluid_rates3(sph_world *w)
 {
-    if (w->reference_loops || w->n_fluid == 0)
+    /* SPS with periodic images is not on the fast path (an image's strain sums there are partial), as in 2D */
+    const int sps_images = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS && w->n_images > 0;
+    if (w->reference_loops || w->n_fluid == 0 || sps_images)
         fluid_rates_reference3(w);
     else
         fluid_rates_packed3(w);

@@ -52,8 +52,8 @@ static inline double lane_f(int kern, double q)
  * threads. Wall entries are masked to F = 0. `model`, `kern`, `forms` and
  * `d3` are constants at each call site, so each viscosity, kernel and
  * dimension gets its own specialised loop: d3 = 0 reads x and y only (the
- * 2D loop, its operations exactly those it had before 3D), d3 = 1 adds z;
- * SPS is 2D only (world.c refuses it in 3D). `gathered` (a constant, 1 for
+ * 2D loop, its operations exactly those it had before 3D), d3 = 1 adds z
+ * (and SPS's three stress columns of z). `gathered` (a constant, 1 for
  * fluid3d.c's listed neighbours only) writes each entry's share alone to its
  * accumulators, for the caller to add where the entry came from. */
 /* `forms` (a constant at each call site) = 1: DualSPHysics' pair forms as the
@@ -73,8 +73,10 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
     const double inv_h = 1.0 / k->h, h2x4 = k->h2x4, eps2 = k->eps2, fr = k->fr_scale;
     const double eddy = k->eddy, alpha_ch = k->alpha_ch, lam4 = k->lam4;
     const double *restrict ptxx = pk->tau_xx, *restrict ptxy = pk->tau_xy, *restrict ptyy = pk->tau_yy;
-    const int sps = model == SPH_VISCOSITY_LAMINAR_SPS && !d3;
+    const double *restrict ptxz = pk->tau_xz, *restrict ptyz = pk->tau_yz, *restrict ptzz = pk->tau_zz;
+    const int sps = model == SPH_VISCOSITY_LAMINAR_SPS, sps3 = sps && d3;
     const double txxi = sps ? ptxx[s] : 0.0, txyi = sps ? ptxy[s] : 0.0, tyyi = sps ? ptyy[s] : 0.0;
+    const double txzi = sps3 ? ptxz[s] : 0.0, tyzi = sps3 ? ptyz[s] : 0.0, tzzi = sps3 ? ptzz[s] : 0.0;
     /* the forms' constants: P_i, 1/rho_i, Monaghan's R_i (pair.h, sph_pair_pressure) */
     const int rho_product = forms && k->momentum == SPH_MOMENTUM_RHO_PRODUCT;
     const int ratio = forms && k->continuity == SPH_CONTINUITY_DENSITY_RATIO, tensile = forms && k->tensile;
@@ -142,13 +144,20 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
                     nu = 0.25 * lam4;
                 }
                 double fx = radial * dx + along * vdx, fy = radial * dy + along * vdy;
-                const double fz = d3 ? radial * dz + along * vdz : 0.0;
+                double fz = d3 ? radial * dz + along * vdz : 0.0;
                 if (sps) {
                     /* m_j (tau_i / rho_i^2 + tau_j / rho_j^2) . grad W (as the reference loop): symmetric in
                      * i and j, grad W antisymmetric, so j receives minus i's share as every term here */
                     const double sxx = txxi + ptxx[kk], sxy = txyi + ptxy[kk], syy = tyyi + ptyy[kk];
-                    fx += mF * (sxx * dx + sxy * dy);
-                    fy += mF * (sxy * dx + syy * dy);
+                    if (d3) {
+                        const double sxz = txzi + ptxz[kk], syz = tyzi + ptyz[kk], szz = tzzi + ptzz[kk];
+                        fx += mF * (sxx * dx + sxy * dy + sxz * dz);
+                        fy += mF * (sxy * dx + syy * dy + syz * dz);
+                        fz += mF * (sxz * dx + syz * dy + szz * dz);
+                    } else {
+                        fx += mF * (sxx * dx + sxy * dy);
+                        fy += mF * (sxy * dx + syy * dy);
+                    }
                 }
                 /* Eq. 9 is symmetric in i and j; the density flux of Eq. 16 is antisymmetric */
                 const double dg = diff * F, cont = mF * vr;
@@ -201,6 +210,100 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
     bdd[s] += tdd;
     *nu_out = tnu;
     *pairs_out += 2 * tpairs; /* ordered pairs, as the reference loop counts them */
+}
+
+/* The SPS strain-rate pass (Dalrymple & Rogers 2006; pair.h, sph_sps_tau) on
+ * the same runs as fluid_pairs_half: each fluid pair once, the velocity
+ * gradient grad v_i = sum_j (m_j / rho_j) (v_j - v_i) (x) grad_i W_ij. Both
+ * particles see the same tensor P = F (v_j - v_i) (x) (x_i - x_j), since
+ * (v_i - v_j) (x) (x_j - x_i) = P: i adds (m / rho_j) P, j adds (m / rho_i) P.
+ * The strain rate needs P's diagonal and the sums P_ab + P_ba only: they go to
+ * the columns of `b`, g_xx, g_yy and g_xy + g_yx, and with d3 (a constant) g_zz,
+ * g_xz + g_zx and g_yz + g_zy; d3 = 0 does the 2D pass's operations exactly.
+ * `gathered` (a constant) as fluid_pairs_half's: each entry's share alone. */
+typedef struct strain_columns {
+    double *xx, *yy, *zz, *xy, *xz, *yz;
+} strain_columns;
+
+static SPH_ALWAYS_INLINE void strain_pairs_half(const sph_pair_consts *k, const sph_packed *pk, int s, const int *rb,
+                                                const int *re, int nrun, int kern, int d3, int gathered, double mass,
+                                                strain_columns b)
+{
+    const double *restrict px = pk->x, *restrict py = pk->y, *restrict pvx = pk->vx, *restrict pvy = pk->vy,
+                           *restrict prh = pk->rho, *restrict pfl = pk->fluid;
+    const double *restrict pz = pk->z, *restrict pvz = pk->vz;
+    double *restrict bxx = b.xx, *restrict byy = b.yy, *restrict bsh = b.xy;
+    double *restrict bzz = b.zz, *restrict bxz = b.xz, *restrict byz = b.yz;
+    const double xi = px[s], yi = py[s], vxi = pvx[s], vyi = pvy[s], vi = mass / prh[s];
+    const double zi = d3 ? pz[s] : 0.0, vzi = d3 ? pvz[s] : 0.0;
+    const double inv_h = 1.0 / k->h, h2x4 = k->h2x4, fr = k->fr_scale;
+    double sxx[SPH_VEC] = {0}, syy[SPH_VEC] = {0}, ssh[SPH_VEC] = {0}, szz[SPH_VEC] = {0}, sxz[SPH_VEC] = {0},
+           syz[SPH_VEC] = {0};
+    for (int run = 0; run < nrun; run++) {
+        for (int kv = rb[run]; kv < re[run]; kv += SPH_VEC) {
+#pragma omp simd
+            for (int l = 0; l < SPH_VEC; l++) {
+                const int kk = kv + l;
+                const double dx = xi - px[kk], dy = yi - py[kk], dz = d3 ? zi - pz[kk] : 0.0;
+                double r2 = dx * dx + dy * dy;
+                if (d3) r2 += dz * dz;
+                const int in = (r2 < h2x4) & (r2 > 0.0) & (pfl[kk] != 0.0);
+                const double r2s = in ? r2 : 1.0;
+                const double q = sqrt(r2s) * inv_h, rhoj = prh[kk];
+                /* one division for 1/q and 1/rho_j */
+                const double inv = 1.0 / (q * rhoj), inv_q = inv * rhoj, inv_rho = inv * q;
+                const double F = in ? fr * lane_fq(kern, q, inv_q) : 0.0; /* F = W'/r */
+                const double ux = pvx[kk] - vxi, uy = pvy[kk] - vyi, uz = d3 ? pvz[kk] - vzi : 0.0;
+                const double pxx = F * ux * dx, pyy = F * uy * dy, psh = F * (ux * dy + uy * dx);
+                const double pzz = F * uz * dz, pxz = F * (ux * dz + uz * dx), pyz = F * (uy * dz + uz * dy);
+                const double vj = mass * inv_rho;
+                sxx[l] += vj * pxx;
+                syy[l] += vj * pyy;
+                ssh[l] += vj * psh;
+                if (d3) {
+                    szz[l] += vj * pzz;
+                    sxz[l] += vj * pxz;
+                    syz[l] += vj * pyz;
+                }
+                if (gathered) {
+                    bxx[kk] = vi * pxx;
+                    byy[kk] = vi * pyy;
+                    bsh[kk] = vi * psh;
+                    bzz[kk] = vi * pzz;
+                    bxz[kk] = vi * pxz;
+                    byz[kk] = vi * pyz;
+                } else {
+                    bxx[kk] += vi * pxx;
+                    byy[kk] += vi * pyy;
+                    bsh[kk] += vi * psh;
+                    if (d3) {
+                        bzz[kk] += vi * pzz;
+                        bxz[kk] += vi * pxz;
+                        byz[kk] += vi * pyz;
+                    }
+                }
+            }
+        }
+    }
+    double txx = 0.0, tyy = 0.0, tsh = 0.0, tzz = 0.0, txz = 0.0, tyz = 0.0;
+    for (int l = 0; l < SPH_VEC; l++) {
+        txx += sxx[l];
+        tyy += syy[l];
+        tsh += ssh[l];
+        if (d3) {
+            tzz += szz[l];
+            txz += sxz[l];
+            tyz += syz[l];
+        }
+    }
+    bxx[s] += txx;
+    byy[s] += tyy;
+    bsh[s] += tsh;
+    if (d3) {
+        bzz[s] += tzz;
+        bxz[s] += txz;
+        byz[s] += tyz;
+    }
 }
 
 /* one copy of the pair loop for each viscosity and kernel, the forms' or not; FLUID_LOOP(MODEL, KERN,

@@ -68,8 +68,9 @@ typedef struct sph_packed {
     double *x, *y, *vx, *vy, *rho, *pr; /* pr = P / rho^2 */
     double *fluid;                      /* 1 for a fluid particle, 0 for a wall particle */
     double *ax, *ay, *dr, *dd;          /* the fluid loop's sums, in the same order */
-    /* laminar + SPS only (else NULL): the SPS stress / rho^2 (xx, xy, yy) of each entry, 0 off the fluid */
-    double *tau_xx, *tau_xy, *tau_yy;
+    /* laminar + SPS only (else NULL): the SPS stress / rho^2 (xx, xy, yy; 3D adds xz, yz, zz) of each
+     * entry, 0 off the fluid */
+    double *tau_xx, *tau_xy, *tau_yy, *tau_xz, *tau_yz, *tau_zz;
     double *z, *vz, *az;                /* 3D only (else NULL) */
 } sph_packed;
 
@@ -108,7 +109,7 @@ struct sph_world {
     sph_viscosity viscosity;
     double artificial_alpha, laminar_nu, sps_cs, sps_ci;
     int shepard_every;
-    double *tau[3];  /* SPS stress / rho (xx, xy, yy) per particle, when SPS is on */
+    double *tau[6];  /* SPS stress / rho (xx, xy, yy; 3D adds xz, yz, zz) per particle, when SPS is on */
     double *scratch; /* one double per particle, for a stage's own use */
     int diffusion_hydrostatic;
     sph_integrator integrator;

@@ -199,9 +199,6 @@ sph_ztext sph_z_text(const sph_world *w, int i)
 static sph_status refuse_unsupported_3d(sph_world *w, const sph_world_def *def)
 {
     if (def->dim != 3) return SPH_OK;
-    if (def->viscosity == SPH_VISCOSITY_LAMINAR_SPS)
-        return sph_fail(w, SPH_ERR_UNSUPPORTED, "def.viscosity: laminar-sps is 2D only for now (its stress has 3 of 3D's 6 "
-                        "components)");
     const sph_wall_method *m = sph_find_wall_method(def->wall_method);
     if (!(m->dims & SPH_DIMS_3D)) {
         char names[256] = "";
@@ -591,7 +588,7 @@ static sph_status setup(sph_world *w, const sph_world_def *def)
         if (!(w->rates.xsph[d] = calloc((size_t)w->n, sizeof(double))))
             return sph_fail(w, SPH_ERR_NOMEM, "out of memory for %d particles", w->n);
     if (w->viscosity == SPH_VISCOSITY_LAMINAR_SPS)
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < (dim == 3 ? 6 : 3); k++)
             if (!(w->tau[k] = calloc((size_t)w->n, sizeof(double))))
                 return sph_fail(w, SPH_ERR_NOMEM, "out of memory for the SPS stress");
 
@@ -673,7 +670,7 @@ void sph_world_destroy(sph_world *w)
     }
     sph_grid_free(&w->grid);
     sph_packed_free(&w->packed);
-    for (int k = 0; k < 3; k++) free(w->tau[k]);
+    for (int k = 0; k < 6; k++) free(w->tau[k]);
     free(w->scratch);
     for (int d = 0; d < SPH_MAX_DIM; d++) free(w->rates.xsph[d]);
     free(w->walls);

@@ -438,7 +438,7 @@ void test_fast_loop_matches_reference_3d(void)
     for (int forms = 0; forms < 3; forms++)
     for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++)
     for (int layout = 0; layout < 3; layout++)
-        for (int visc = 0; visc < SPH_VISCOSITY_LAMINAR_SPS; visc++) {
+        for (int visc = 0; visc <= SPH_VISCOSITY_LAMINAR_SPS; visc++) {
             test_tank3 t;
             const double d0 = 0.01;
             test_tank3_init(&t, 14, 9, 8, d0);
@@ -481,7 +481,7 @@ void test_fast_loop_matches_reference_3d(void)
             }
             if (ok) {
                 const sph_world *fast = w[0], *ref = w[3];
-                double amax = 0.0, da = 0.0, dmax = 0.0, dd = 0.0;
+                double amax = 0.0, da = 0.0, dmax = 0.0, dd = 0.0, tmax = 0.0, dt = 0.0;
                 int same = 1;
                 for (int i = 0; i < ref->n_fluid; i++) {
                     for (int d = 0; d < 3; d++) {
@@ -491,6 +491,12 @@ void test_fast_loop_matches_reference_3d(void)
                     }
                     dmax = fmax(dmax, fabs(ref->rates.drho[i]));
                     dd = fmax(dd, fabs(fast->rates.drho[i] - ref->rates.drho[i]));
+                    if (visc == SPH_VISCOSITY_LAMINAR_SPS) /* SPS's stress: six components, fast vs reference */
+                        for (int c = 0; c < 6; c++) {
+                            tmax = fmax(tmax, fabs(ref->tau[c][i]));
+                            dt = fmax(dt, fabs(fast->tau[c][i] - ref->tau[c][i]));
+                            for (int k = 1; k < 3; k++) same &= w[k]->tau[c][i] == fast->tau[c][i];
+                        }
                     for (int k = 1; k < 3; k++)
                         same &= w[k]->rates.drho[i] == fast->rates.drho[i] &&
                                 w[k]->rates.diff_diag[i] == fast->rates.diff_diag[i];
@@ -501,6 +507,12 @@ void test_fast_loop_matches_reference_3d(void)
                 CHECK(da <= 1e-12 * amax && dd <= 1e-12 * dmax,
                       "forms %d, kernel %d, layout %d, viscosity %d: the 3D fast loop differs by %.3g / %.3g", forms,
                       kern, layout, visc, da / amax, dd / dmax);
+                if (visc == SPH_VISCOSITY_LAMINAR_SPS) {
+                    MEASURED("forms %d, kernel %s, layout %d: 3D SPS stress, fast vs reference: %.2g of the largest",
+                             forms, sph_kernel_name(kern), layout, dt / tmax);
+                    CHECK(tmax > 0.0 && dt <= 1e-12 * tmax, "layout %d: the 3D SPS stress differs by %.3g", layout,
+                          dt / tmax);
+                }
                 CHECK(fast->fluid_pairs == ref->fluid_pairs && fast->fluid_pairs > 0, "layout %d: pairs %g vs %g",
                       layout, fast->fluid_pairs, ref->fluid_pairs);
                 CHECK(fabs(fast->rates.visc_max - ref->rates.visc_max) <= 1e-12 * ref->rates.visc_max,
@@ -512,6 +524,85 @@ void test_fast_loop_matches_reference_3d(void)
             free(vel);
             test_tank3_free(&t);
         }
+}
+
+/* SPS's stress in 3D against Dalrymple & Rogers' closure evaluated by hand for a linear velocity
+ * field v = A x (a full matrix, its trace not zero, so that every one of the six components and
+ * the isotropic part are exercised). Inside the lattice, farther than the support from its sides,
+ * the SPH velocity gradient is lambda A, lambda = -sum_j d0^3 F_j x_j^2 over the lattice's offsets
+ * (the cube's symmetry makes that sum lambda I): 0.982 for the cubic spline, 0.985 for Wendland.
+ * So S = lambda (A + A^T) / 2 and tau / rho must be
+ *   nu_t (2 S - 2/3 tr(S) I) - 2/3 C_I d0^2 |S|^2 I, nu_t = (C_s d0)^2 |S|, |S| = sqrt(2 S:S),
+ * to rounding, with both kernels. */
+void test_sps_stress_3d(void)
+{
+    const double A[3][3] = {{0.7, -1.3, 0.4}, {2.1, -0.2, -0.9}, {0.5, 1.7, 0.3}}; /* [1/s] */
+    for (int kern = 0; kern <= SPH_KERNEL_WENDLAND; kern++) {
+        test_tank3 t;
+        const double d0 = 0.01;
+        test_tank3_init(&t, 11, 11, 11, d0);
+        t.def.n_walls = 0;
+        t.def.gravity[2] = 0.0;
+        t.def.sound_speed = 10.0;
+        t.def.viscosity = SPH_VISCOSITY_LAMINAR_SPS;
+        t.def.kernel = (sph_kernel)kern;
+        const int n = t.def.n_particles;
+        double *vel = calloc(3 * (size_t)n, sizeof(double));
+        for (int i = 0; i < n; i++) {
+            t.rho[i] = 1000.0; /* every particle's volume d0^3 */
+            for (int a = 0; a < 3; a++)
+                for (int c = 0; c < 3; c++) vel[3 * i + a] += A[a][c] * t.pos[3 * i + c];
+        }
+        t.def.vel = vel;
+        sph_world *w = test_create(&t.def);
+        if (w) {
+            REQUIRE(sph_compute_rates(w) == SPH_OK, "rates: %s", sph_world_message(w));
+            /* the lattice's quadrature of the gradient, over the offsets inside the support */
+            double lambda = 0.0;
+            for (int i = -3; i <= 3; i++)
+                for (int j = -3; j <= 3; j++)
+                    for (int k = -3; k <= 3; k++) {
+                        const double r = d0 * sqrt((double)(i * i + j * j + k * k));
+                        if (r > 0.0 && r < 2.0 * w->h)
+                            lambda -= d0 * d0 * d0 * sph_kernel_dwdr_of((sph_kernel)kern, 3, r, w->h) / r * (i * d0) *
+                                      (i * d0);
+                    }
+            /* the closure by hand */
+            double S[3][3], ss = 0.0;
+            for (int a = 0; a < 3; a++)
+                for (int c = 0; c < 3; c++) {
+                    S[a][c] = 0.5 * lambda * (A[a][c] + A[c][a]);
+                    ss += S[a][c] * S[a][c];
+                }
+            const double mag = sqrt(2.0 * ss), cs = 0.12 * d0, nut = cs * cs * mag;
+            const double tr = S[0][0] + S[1][1] + S[2][2], iso = -(2.0 / 3.0) * 0.0066 * d0 * d0 * mag * mag;
+            const int comp[6][2] = {{0, 0}, {0, 1}, {1, 1}, {0, 2}, {1, 2}, {2, 2}}; /* w->tau's order */
+            double want[6], scale = 0.0;
+            for (int c = 0; c < 6; c++) {
+                const int a = comp[c][0], b = comp[c][1];
+                want[c] = nut * (2.0 * S[a][b] - (a == b ? 2.0 / 3.0 * tr : 0.0)) + (a == b ? iso : 0.0);
+                scale = fmax(scale, fabs(want[c]));
+            }
+            const double reach = 2.0 * w->h + 1e-9;
+            double err = 0.0;
+            int inside = 0;
+            for (int i = 0; i < w->n_fluid; i++) {
+                int in = 1;
+                for (int d = 0; d < 3; d++) in &= w->pos[d][i] > reach && w->pos[d][i] < t.size[d] - reach;
+                if (!in) continue;
+                inside++;
+                for (int c = 0; c < 6; c++) err = fmax(err, fabs(w->tau[c][i] - want[c]));
+            }
+            MEASURED("kernel %s: 3D SPS stress of v = A x, lambda %.6f, %d particles inside: %.3g of the largest "
+                     "component (%.4g m^2/s^2)", sph_kernel_name(kern), lambda, inside, err / scale, scale);
+            /* bound 1e-12: rounding (xz and yz swapped put it 6.7 % off; lambda itself is 3-4 % of the stress) */
+            CHECK(inside >= 125 && err <= 1e-12 * scale, "kernel %s: the 3D SPS stress is %.3g off (of %.4g)",
+                  sph_kernel_name(kern), err / scale, scale);
+            sph_world_destroy(w);
+        }
+        free(vel);
+        test_tank3_free(&t);
+    }
 }
 
 /* SPHysics' and DualSPHysics' time-step rules in 3D against a brute-force evaluation over every
@@ -612,7 +703,6 @@ void test_bad_input_3d(void)
         const char *field;
     } cases[] = {
         {"2d_only", SPH_ERR_UNSUPPORTED, "def.wall_method"}, /* skipped while every method steps in 3D */
-        {"sps", SPH_ERR_UNSUPPORTED, "def.viscosity"},
         {"periodic_y", SPH_ERR_UNSUPPORTED, "def.periodic_lo[1]"},
         {"periodic_walls", SPH_ERR_INVALID, "meets the periodic sides of x"}, /* the tank's x walls */
         {"span_zero", SPH_ERR_INVALID, "def.walls[1]"},
@@ -637,7 +727,6 @@ void test_bad_input_3d(void)
                 continue;
             }
         }
-        if (!strcmp(what, "sps")) t.def.viscosity = SPH_VISCOSITY_LAMINAR_SPS;
         if (!strcmp(what, "periodic_y")) t.def.periodic_hi[1] = 0.04;
         if (!strcmp(what, "periodic_walls")) t.def.periodic_hi[0] = 0.08; /* at least 4h, holding the fluid */
         if (!strcmp(what, "span_zero")) t.walls[1].span[2] = 0.0;

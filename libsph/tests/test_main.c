@@ -88,6 +88,7 @@ const char *test_current = "";
     X(dt_rules_3d, 0)                 \
     X(threads_bitwise_3d, 0)          \
     X(fast_loop_matches_reference_3d, 0) \
+    X(sps_stress_3d, 0)                \
     X(adami_3d_corners_filled, 0)     \
     X(adami_3d_options, 0)            \
     X(mdbc_3d_extrapolation, 0)       \

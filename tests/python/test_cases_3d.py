@@ -341,13 +341,27 @@ def test_what_the_library_does_not_do_in_3d_is_unsupported():
     # the library's refusals come through as sphwall.Unsupported with its message naming the field
     refused = {f"wall_method = {m!r}": (dict(wall_method=m), rf"def.wall_method '{m}' is 2D only")
                for m, d in methods_with_dims().items() if not d & 8}
-    refused["laminar-sps"] = dict(viscosity="laminar-sps"), "def.viscosity: laminar-sps is 2D only"
-    assert len(refused) >= 1  # every wall method, time-step rule and periodic x steps in 3D now
+    if not refused:
+        pytest.skip("every wall method steps in 3D: the library refuses nothing a case can ask for in 3D")
     for solver, message in refused.values():
         case = tank3d(**solver)
         case.validate()  # a valid case: the library, not Python, says what it cannot do yet
         with pytest.raises(sphwall.Unsupported, match=message):
             Simulation(case)
+
+
+def test_laminar_sps_steps_in_3d():
+    # SPS's six-component stress (fluid3d.c) from a case: the run keeps its fluid, and its
+    # accelerations differ from plain laminar viscosity's once the column moves
+    runs = {}
+    for viscosity in ("laminar", "laminar-sps"):
+        sim = Simulation(tank3d(viscosity=viscosity))
+        sim.step(40)
+        assert sim.diagnostics().behind_walls == 0
+        runs[viscosity] = sim.field("az", copy=True)[:sim.fluid_count]
+    assert np.all(np.isfinite(runs["laminar-sps"]))
+    # measured 2.4e-5 of the largest after 40 steps
+    assert np.max(np.abs(runs["laminar-sps"] - runs["laminar"])) > 1e-6 * np.max(np.abs(runs["laminar"]))
 
 
 def test_from_arrays_refuses_a_2d_wall_in_a_3d_world():
