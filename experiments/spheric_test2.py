@@ -47,10 +47,12 @@ from .folder_runs import extension_sha, read_result, run_job, write_result
 RUNS = ROOT_RUNS / "spheric_test2"
 # Variants run beside the methods at their defaults, each the option for a wall that its default
 # lets a particle through here: the non-discrete wall with the closure of Eq. 13 that stiffens as
-# a particle nears the wall (h/l; the default loses one through the floor at 0.95 s at 32 across),
-# and the suite's remedies of issue 14 for Adami's and mDBC's walls (sphwall.suite.WALL_VARIANTS;
+# a particle nears the wall (h/l) and with the safety push (the default loses one through the
+# box's face beside its edges at 1.09 s at 32 across, pulled in by the tension there), and the
+# suite's remedies of issue 14 for Adami's and mDBC's walls (sphwall.suite.WALL_VARIANTS;
 # Adami's default loses one through the floor beside the box at 0.64 s at 25 across).
 VARIANTS = {"nondiscrete-hl": ("nondiscrete", {"nondiscrete": {"pressure": "joukowsky-hl"}}),
+            "nondiscrete-safety": ("nondiscrete", {"nondiscrete": {"safety": 0.01}}),
             **{name: (method, params) for name, (method, params) in WALL_VARIANTS.items()}}
 ACROSS = (25, 32)  # particles across the tank's 1 m width: d0 = 0.04 m and 0.03125 m
 T_END = 2.0  # [s]: the window the issue scores (the peaks come at 0.4-0.5 s)

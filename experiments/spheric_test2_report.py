@@ -203,8 +203,14 @@ def write_report(jobs: list[Job], root: Path = RUNS, out: Path = OUT) -> Path:
     for r in results:
         if r["status"] != "finished":
             lines += ["", f"{r['method']} at {r['across']} across stopped at t = {r['t']:.4f} s: {r['message']}"]
-    if results:
-        lines += ["", source_line(results[0])]
+    # the code of each run: one line, or one a build with the runs it made
+    made = {}
+    for r in results:
+        made.setdefault(source_line(r), []).append(f"{r['method']} at {r['across']}")
+    if len(made) == 1:
+        lines += ["", next(iter(made))]
+    elif made:
+        lines += ["", "Made with:"] + [f"- {line[:-1]}: {', '.join(runs)}" for line, runs in made.items()]
     (out / "README.md").write_text("\n".join(lines) + "\n")
     return out
 

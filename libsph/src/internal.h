@@ -329,7 +329,7 @@ typedef struct sph_wall_particles {
 sph_status sph_wall_particles_place(sph_world *w, sph_wall_particles *wp, double spacing, int layers, double depth,
                                     double gap, double stagger, double overrun, double mass);
 void sph_wall_particles_free(sph_wall_particles *wp);
-/* The adami wall's `safety`: a Lennard-Jones-type push from each wall line on the fluid
+/* The adami and non-discrete walls' `safety`: a Lennard-Jones-type push from each wall line on the fluid
  * particles closer to it than d0/2 (Monaghan 1994), strength D = coef c^2, added to rates.acc;
  * coef = 0 does nothing. */
 void sph_wall_safety_force(sph_world *w, double coef);

@@ -45,6 +45,15 @@
  * adds the laminar wall stress tau_w / rho = nu_0 v_t / l (a linear profile
  * between the wall and the particle) through the same WI as Eq. 14's nu_b term.
  *
+ * Beyond the paper, as an option (safety, off by default): the approach terms of
+ * Eqs. 13-14 grow with the speed a particle nears the wall at, not with how
+ * near it is, so a steady pull (the fluid's own pressure gradient where the
+ * flow turns round a convex edge, or presses a bottom row down) drives it in
+ * at the speed where they balance it: SPHERIC's box face, 7 cm/s at 2.4 kPa of
+ * tension (docs/method.md). The walls' safety push of the particle walls'
+ * remedy (wall_particles.c, sph_wall_safety_force: Monaghan 1994's form,
+ * zero at d0/2 and beyond) holds it.
+ *
  * Beyond the paper, as an option (friction = wall-law, off by default): in
  * place of Eq. 14's nu_b (whose b has to be re-calibrated with np, the
  * paper's Fig. 10), the wall shear stress of the law of the wall, from a
@@ -92,6 +101,7 @@ typedef struct nondiscrete_params {
     double log_b;      /* B of the smooth wall's log law */
     double rough_b;    /* B_r of the fully rough wall's log law */
     int profile;       /* PROFILE_TWO_LAYER or PROFILE_SPALDING */
+    double safety;     /* D = safety c^2 of the walls' safety push (sph_wall_safety_force); 0: off */
 } nondiscrete_params;
 
 static const sph_wall_param params[] = {
@@ -130,6 +140,11 @@ static const sph_wall_param params[] = {
       "wall-law: the velocity profile: the viscous sublayer u+ = y+ up to y+ = 11.1, the log law above (two-layer), "
       "or Spalding's (1961) one formula through the buffer layer (spalding)"},
      offsetof(nondiscrete_params, profile)},
+    {{"safety", SPH_PARAM_REAL, 0.0, 0.0, 1.0, 0, "c^2", "",
+      "strength D = safety c^2 of a Lennard-Jones-type push (Monaghan 1994's form, p1 = 4, p2 = 2) from the wall plane on "
+      "fluid closer than d0/2, after the division by gamma: holds a particle that the fluid's pressure gradient pulls "
+      "steadily into the wall, which the approach terms (proportional to its speed) only slow; 0: off (the paper)"},
+     offsetof(nondiscrete_params, safety)},
 };
 
 /* gamma is kept above this: a particle that far into a wall is caught as a blow-up */
@@ -599,19 +614,22 @@ static void add_rates(sph_world *w)
     w->rates.visc_max = visc_max;
 }
 
-/* A particle's whole sums (fluid and wall) over its fluid-side kernel */
+/* A particle's whole sums (fluid and wall) over its fluid-side kernel; then the safety push, a
+ * force of its own (not a share of the kernel's sums) */
 static void after_rates(sph_world *w)
 {
     const nondiscrete_params *pm = w->wall_params;
-    if (!pm->renormalise) return;
-    const int nf = w->n_fluid, dim = w->dim;
+    if (pm->renormalise) {
+        const int nf = w->n_fluid, dim = w->dim;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int i = 0; i < nf; i++) {
-        const double s = 1.0 / w->gamma[i];
-        for (int d = 0; d < dim; d++) w->rates.acc[d][i] *= s;
-        w->rates.drho[i] *= s;
-        w->rates.diff_diag[i] *= s;
+        for (int i = 0; i < nf; i++) {
+            const double s = 1.0 / w->gamma[i];
+            for (int d = 0; d < dim; d++) w->rates.acc[d][i] *= s;
+            w->rates.drho[i] *= s;
+            w->rates.diff_diag[i] *= s;
+        }
     }
+    sph_wall_safety_force(w, pm->safety);
 }
 
 /* gamma follows the particle: dgamma/dt = grad(gamma) . v_ib (Ferrand et al.

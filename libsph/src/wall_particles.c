@@ -256,7 +256,8 @@ static void safety_force3(sph_world *w, double coef)
 }
 
 /* A safety force against particles creeping into a wall of particles whose
- * pressure is extrapolated from the fluid (adami's `safety`): there the wall's
+ * pressure is extrapolated from the fluid (adami's `safety`; the non-discrete wall's, whose approach terms slow
+ * a particle only as it moves, is the same push): there the wall's
  * pressure term and the fluid's nearly cancel on a particle that the fluid
  * behind pushes slowly in (issue 14: 0.1 to 1 % of either term, at positive
  * pressure), and nothing stiffens as it goes. The boundary force of

@@ -808,6 +808,49 @@ void test_adami_3d_corners_filled(void)
     }
 }
 
+/* A wall method's `safety` = 0.01 on two lone particles at rest, d0/4 above the floor: one mid-floor,
+ * one d0/4 from the wall x = 0 too. Verlet's first evaluation is at the positions given, with and
+ * without the push, which must differ by Monaghan's (1994) form from each plane the particle is within
+ * d0/2 of (the floor's; near the edge, x = 0's too), and by nothing along x mid-floor. */
+static void check_safety_push(const char *method)
+{
+    double az[2][2], ax[2][2];
+    for (int on = 0; on < 2; on++) {
+        test_tank3 t;
+        test_tank3_init(&t, 6, 4, 4, 0.01);
+        t.def.wall_method = method;
+        t.def.n_threads = 1;
+        t.def.sound_speed = 10.0;
+        t.def.n_particles = 2;
+        const double at[6] = {0.03, 0.02, 0.0025, 0.0025, 0.02, 0.0025};
+        memcpy(t.pos, at, sizeof at);
+        t.rho[0] = t.rho[1] = 1000.0;
+        const sph_param_value pv[1] = {{"safety", 0.01}};
+        t.def.wall_params = on ? pv : NULL;
+        t.def.n_wall_params = on;
+        sph_world *w = test_create(&t.def);
+        if (!w) {
+            test_tank3_free(&t);
+            return;
+        }
+        CHECK(sph_world_step(w) == SPH_OK, "%s: %s", method, sph_world_message(w));
+        const double *a[3];
+        sph_world_field(w, SPH_FIELD_AX, &a[0]);
+        sph_world_field(w, SPH_FIELD_AZ, &a[2]);
+        for (int i = 0; i < 2; i++) {
+            az[on][i] = a[2][i];
+            ax[on][i] = a[0][i];
+        }
+        sph_world_destroy(w);
+        test_tank3_free(&t);
+    }
+    /* D (q^4 - q^2) / l at l = r0/2, r0 = d0/2: q = 2, D = 0.01 c^2 */
+    const double push = 0.01 * 100.0 * 12.0 / 0.0025;
+    for (int i = 0; i < 2; i++) CHECK_REL(az[1][i] - az[0][i], push, 1e-9, 0.0);
+    CHECK_REL(ax[1][1] - ax[0][1], push, 1e-9, 0.0);
+    CHECK(ax[1][0] == ax[0][0], "%s mid-floor: no push along x (%.17g, %.17g)", method, ax[1][0], ax[0][0]);
+}
+
 /* adami in 3D: every option of the method steps (each changes the run: it is wired) on the small
  * tank; and `safety` pushes a particle d0/4 above the floor by Monaghan's (1994) form from the floor's
  * plane (on a particle near an edge, from both planes). */
@@ -843,44 +886,12 @@ void test_adami_3d_options(void)
         sph_world_destroy(w);
         test_tank3_free(&t);
     }
-    /* two lone particles at rest, d0/4 above the floor: one mid-floor, one d0/4 from the wall x = 0 too;
-     * Verlet's first evaluation is at the positions given, with and without the push */
-    double az[2][2], ax[2][2];
-    for (int on = 0; on < 2; on++) {
-        test_tank3 t;
-        test_tank3_init(&t, 6, 4, 4, 0.01);
-        t.def.wall_method = "adami";
-        t.def.n_threads = 1;
-        t.def.sound_speed = 10.0;
-        t.def.n_particles = 2;
-        const double at[6] = {0.03, 0.02, 0.0025, 0.0025, 0.02, 0.0025};
-        memcpy(t.pos, at, sizeof at);
-        t.rho[0] = t.rho[1] = 1000.0;
-        const sph_param_value pv[1] = {{"safety", 0.01}};
-        t.def.wall_params = on ? pv : NULL;
-        t.def.n_wall_params = on;
-        sph_world *w = test_create(&t.def);
-        if (!w) {
-            test_tank3_free(&t);
-            return;
-        }
-        CHECK(sph_world_step(w) == SPH_OK, "%s", sph_world_message(w));
-        const double *a[3];
-        sph_world_field(w, SPH_FIELD_AX, &a[0]);
-        sph_world_field(w, SPH_FIELD_AZ, &a[2]);
-        for (int i = 0; i < 2; i++) {
-            az[on][i] = a[2][i];
-            ax[on][i] = a[0][i];
-        }
-        sph_world_destroy(w);
-        test_tank3_free(&t);
-    }
-    /* D (q^4 - q^2) / l at l = r0/2, r0 = d0/2: q = 2, D = 0.01 c^2 */
-    const double push = 0.01 * 100.0 * 12.0 / 0.0025;
-    for (int i = 0; i < 2; i++) CHECK_REL(az[1][i] - az[0][i], push, 1e-9, 0.0);
-    CHECK_REL(ax[1][1] - ax[0][1], push, 1e-9, 0.0);
-    CHECK(ax[1][0] == ax[0][0], "mid-floor: no push along x (%.17g, %.17g)", ax[1][0], ax[0][0]);
+    check_safety_push("adami");
 }
+
+/* The non-discrete wall's `safety` in 3D: the same push as Adami's, after the division by gamma (its
+ * value is the form's whatever gamma is). */
+void test_nondiscrete_3d_safety(void) { check_safety_push("nondiscrete"); }
 
 /* The boundary particles' densities after one evaluation of the small 3D tank at rest, its fluid
  * on the hydrostatic lattice rho0 (1 + g (H - z)/c^2) (test_tank3_init): against that profile at

@@ -91,6 +91,7 @@ const char *test_current = "";
     X(sps_stress_3d, 0)                \
     X(adami_3d_corners_filled, 0)     \
     X(adami_3d_options, 0)            \
+    X(nondiscrete_3d_safety, 0)       \
     X(mdbc_3d_extrapolation, 0)       \
     X(mdbc_3d_options, 0)             \
     X(still_tank_3d, 0)
