@@ -67,7 +67,7 @@ def _simd_loops(path: Path, functions: tuple) -> list:
 def test_the_fluid_loops_lanes_vectorise_with_the_projects_flags():
     """The fluid's pair loops must compile to vector code on this machine's ISA with
     mk/flags.mk's flags, in 2D (fluid.c) and in 3D (fluid3d.c), both taking
-    fluid_lanes.h's pair kernel: without -fno-trapping-math GCC 12 left them scalar
+    fluid_lanes.h's pair kernel and SPS's strain pass: without -fno-trapping-math GCC 12 left them scalar
     on AVX2 (2x the fluid stage's time, bitwise the same results, so no other test
     sees it)."""
     import os
@@ -82,12 +82,12 @@ def test_the_fluid_loops_lanes_vectorise_with_the_projects_flags():
         pytest.skip("the check reads GCC's -fopt-info report")
     src = ROOT / "libsph" / "src"
     lanes = _simd_loops(src / "fluid_lanes.h", ("fluid_pairs_half",))
-    strain = _simd_loops(src / "fluid.c", ("strain_pairs_half",))
+    strain = _simd_loops(src / "fluid_lanes.h", ("strain_pairs_half",))  # SPS's strain pass, 2D and 3D
     assert len(lanes) == 1 and len(strain) == 1
     f = sphwall_build.FLAGS
     # each compiled file, and the loops (file, line) it must vectorise
-    for unit, loops in (("fluid.c", [("fluid_lanes.h", lanes[0]), ("fluid.c", strain[0])]),
-                        ("fluid3d.c", [("fluid_lanes.h", lanes[0])])):
+    both = [("fluid_lanes.h", lanes[0]), ("fluid_lanes.h", strain[0])]
+    for unit, loops in (("fluid.c", both), ("fluid3d.c", both)):
         args = [cc, *f["CSTD"], *f["OPT"], *sphwall_build.ARCH, *f["MATH"], *f["OMP"],
                 *(f"-I{d}" for d in sphwall_build.INCLUDE_DIRS), "-c", str(src / unit), "-o", os.devnull,
                 "-fopt-info-vec-optimized"]

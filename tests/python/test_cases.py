@@ -244,7 +244,7 @@ def test_solver_values_reach_the_def_and_come_back():
     assert back == expected
     assert back["nondiscrete"] == {"eps": 0.1, "pressure": "joukowsky-hl", "renormalise": True,
                                    "laminar_shear": False, "friction": "eq14", "ks": 1.5e-6, "kappa": 0.41,
-                                   "log_b": 5.2, "rough_b": 8.5, "profile": "two-layer"}
+                                   "log_b": 5.2, "rough_b": 8.5, "profile": "two-layer", "safety": 0.0}
 
 
 def test_wall_method_tables():

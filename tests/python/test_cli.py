@@ -102,7 +102,7 @@ def test_run_a_case_file_with_overrides(tmp_path):
     assert ran.solver.wall_params["nondiscrete"] == {"eps": 0.2, "pressure": "joukowsky", "renormalise": True,
                                                    "laminar_shear": False, "friction": "eq14", "ks": 1.5e-6,
                                                    "kappa": 0.41, "log_b": 5.2, "rough_b": 8.5,
-                                                   "profile": "two-layer"}
+                                                   "profile": "two-layer", "safety": 0.0}
     assert [int(r["step"]) for r in _series(out)] == [0, 10, 20]
     # --kernel, and --set solver.kernel as any field
     for flags in (["--kernel", "wendland"], ["--set", "solver.kernel=wendland"]):
