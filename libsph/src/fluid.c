@@ -46,7 +46,7 @@ static double sps_stress(sph_world *w)
                 gyy += vF * uy * dy;
             }
         }
-        const double gs[6] = {gxx, gyy, 0.0, gxy + gyx, 0.0, 0.0};
+        const double gs[6] = {gxx, gxy + gyx, gyy, 0.0, 0.0, 0.0};
         double tau[6];
         const double nut = sph_sps_tau(cs2, ci, gs, tau); /* pair.h */
         txx[i] = tau[0];
@@ -430,7 +430,7 @@ static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
     const double two_h = 2.0 * w->h, margin_x = 1e-6 * cell_x, margin_y = 1e-6 * cell_y;
     double visc_max = 0.0; /* ROW_LOOP's reductions; the strain pass sets neither */
     long pairs = 0;
-    const strain_columns sums = {pk->ax, pk->ay, NULL, pk->dr, NULL, NULL}; /* g_xx, g_yy, g_xy + g_yx */
+    const strain_columns sums = {pk->ax, pk->dr, pk->ay, NULL, NULL, NULL}; /* g_xx, g_xy + g_yx, g_yy */
     if (w->kernel == SPH_KERNEL_WENDLAND) {
         ROW_LOOP(strain_pairs_half(&k, pk, ps, rb, re, nrun, SPH_KERNEL_WENDLAND, 0, 0, mass, sums))
     } else {
@@ -447,7 +447,7 @@ static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
             if (q < ke && idx[q - r * pad] < nf) {
                 const int j = idx[q - r * pad];
                 /* the strain pass's g_xx, g_yy and g_xy + g_yx */
-                const double gs[6] = {pk->ax[q], pk->ay[q], 0.0, pk->dr[q], 0.0, 0.0};
+                const double gs[6] = {pk->ax[q], pk->dr[q], pk->ay[q], 0.0, 0.0, 0.0};
                 double tau[6];
                 const double nut = sph_sps_tau(cs2, ci, gs, tau);
                 txx = tau[0], txy = tau[1], tyy = tau[2];

@@ -45,8 +45,8 @@ static double sps_stress3(sph_world *w)
             for (int a = 0; a < 3; a++)
                 for (int c = 0; c < 3; c++) gr[a][c] += vF * (vel[a][j] - vi[a]) * dx[c];
         }
-        const double gs[6] = {gr[0][0], gr[1][1], gr[2][2], gr[0][1] + gr[1][0], gr[0][2] + gr[2][0],
-                              gr[1][2] + gr[2][1]};
+        const double gs[6] = {gr[0][0], gr[0][1] + gr[1][0], gr[1][1], gr[0][2] + gr[2][0], gr[1][2] + gr[2][1],
+                              gr[2][2]};
         double tau[6];
         const double nut = sph_sps_tau(cs2, ci, gs, tau);
         for (int c = 0; c < 6; c++) w->tau[c][i] = tau[c];
@@ -284,7 +284,8 @@ static void gathered3_init(gathered3 *gb)
 }
 
 /* The packed copy's six SPS columns, in sph_sps_tau's order (xx, xy, yy, xz, yz, zz); the strain
- * pass sums into them (strain_pairs_half's g_xx, g_xy + g_yx, g_yy, ...) before they hold the stress. */
+ * pass sums into them (strain_pairs_half's g_xx, g_xy + g_yx, g_yy, ..., the same order) before
+ * they hold the stress. */
 static inline void packed_tau_columns(const sph_packed *pk, double *col[6])
 {
     col[0] = pk->tau_xx, col[1] = pk->tau_xy, col[2] = pk->tau_yy;
@@ -334,8 +335,7 @@ static SPH_ALWAYS_INLINE void pairs_gathered3(gathered3 *gb, const sph_pair_cons
         packed_tau_columns(pk, out);
         for (int c = 0; c < 6; c++) sums[c] = gb->strain[c];
     }
-    /* strain_pairs_half's columns, in sph_sps_tau's order */
-    const strain_columns cols = {sums[0], sums[2], sums[5], sums[1], sums[3], sums[4]};
+    const strain_columns cols = {sums[0], sums[1], sums[2], sums[3], sums[4], sums[5]}; /* sph_sps_tau's order */
     gathered3_take(gb, 0, pk, ps, with_tau);
     /* slot 0 sums the particle's own share over its lists (the kernel adds each list's to it) */
     if (pass == PASS_RATES)
@@ -434,9 +434,8 @@ static double sps_stress_packed3(sph_world *w, const sph_pair_consts *kp)
         for (int kk = kb; kk < ke; kk++) {
             const int j = idx[kk], q = kk + off;
             if (j >= nf) continue; /* a wall entry keeps its zeros */
-            /* the strain pass's g_xx, g_yy, g_zz, g_xy + g_yx, g_xz + g_zx, g_yz + g_zy */
-            const double gs[6] = {col[0][q], col[2][q], col[5][q], col[1][q], col[3][q], col[4][q]};
-            double tau[6];
+            double gs[6], tau[6]; /* the strain pass's sums, in sph_sps_tau's order */
+            for (int c = 0; c < 6; c++) gs[c] = col[c][q];
             const double nut = sph_sps_tau(cs2, ci, gs, tau);
             if (nut > nut_max) nut_max = nut;
             const double ri = 1.0 / pk->rho[q]; /* tau is stored / rho; the pair term wants / rho^2 */

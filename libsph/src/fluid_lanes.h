@@ -218,11 +218,12 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
  * particles see the same tensor P = F (v_j - v_i) (x) (x_i - x_j), since
  * (v_i - v_j) (x) (x_j - x_i) = P: i adds (m / rho_j) P, j adds (m / rho_i) P.
  * The strain rate needs P's diagonal and the sums P_ab + P_ba only: they go to
- * the columns of `b`, g_xx, g_yy and g_xy + g_yx, and with d3 (a constant) g_zz,
- * g_xz + g_zx and g_yz + g_zy; d3 = 0 does the 2D pass's operations exactly.
- * `gathered` (a constant) as fluid_pairs_half's: each entry's share alone. */
+ * the columns of `b`, in sph_sps_tau's order (pair.h): g_xx, g_xy + g_yx, g_yy,
+ * and with d3 (a constant) g_xz + g_zx, g_yz + g_zy, g_zz; d3 = 0 does the 2D
+ * pass's operations exactly. `gathered` (a constant) as fluid_pairs_half's:
+ * each entry's share alone. */
 typedef struct strain_columns {
-    double *xx, *yy, *zz, *xy, *xz, *yz;
+    double *xx, *xy, *yy, *xz, *yz, *zz;
 } strain_columns;
 
 static SPH_ALWAYS_INLINE void strain_pairs_half(const sph_pair_consts *k, const sph_packed *pk, int s, const int *rb,

@@ -10,13 +10,13 @@
 /* SPS stress of Dalrymple & Rogers (2006), the Smagorinsky closure: with S the strain rate,
  * tau / rho = nu_t (2 S - 2/3 tr(S) I) - 2/3 C_I D^2 |S|^2 I,
  * nu_t = (C_s D)^2 |S|, |S| = sqrt(2 S:S), D = d0; cs2 = (C_s D)^2, ci = C_I D^2.
- * g holds the velocity gradient's g_xx, g_yy, g_zz and the sums g_xy + g_yx,
- * g_xz + g_zx, g_yz + g_zy (g_ab = d v_a / d x_b; 2D passes zeros for z, which
- * leave its sums bitwise as they are). tau receives tau / rho: xx, xy, yy, xz,
- * yz, zz (2D reads the first three). Returns nu_t. */
+ * g holds the velocity gradient's g_xx, g_xy + g_yx, g_yy, g_xz + g_zx, g_yz + g_zy
+ * and g_zz (g_ab = d v_a / d x_b; 2D passes zeros for z, which leave its sums
+ * bitwise as they are); tau receives tau / rho in the same order: xx, xy, yy,
+ * xz, yz, zz (2D reads the first three). Returns nu_t. */
 static inline double sph_sps_tau(double cs2, double ci, const double g[6], double tau[6])
 {
-    const double sxx = g[0], syy = g[1], szz = g[2], sxy = 0.5 * g[3], sxz = 0.5 * g[4], syz = 0.5 * g[5];
+    const double sxx = g[0], syy = g[2], szz = g[5], sxy = 0.5 * g[1], sxz = 0.5 * g[3], syz = 0.5 * g[4];
     const double s2 =
         2.0 * (sxx * sxx + syy * syy + 2.0 * sxy * sxy + szz * szz + 2.0 * sxz * sxz + 2.0 * syz * syz); /* |S|^2 */
     const double nut = cs2 * sqrt(s2), tr = sxx + syy + szz;
