@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy
 
-from sphwall.builtin3d import (ST2_BOX, ST2_H4_TARGET, ST2_IMPACT, ST2_P1_TARGET, ST2_RMS_UNTIL,
+from sphwall.builtin3d import (ST2_BOX, ST2_H4_TARGET, ST2_IMPACT, ST2_P1_TARGET, ST2_RMS_UNTIL, pressure_impulse,
                                spheric_test2_measured, spheric_test2_series_scores)
 
 from .folder_runs import ROOT, source_line
@@ -18,7 +18,8 @@ from .spheric_test2 import RUNS, SNAPSHOT_TIMES, Job, load_result, snapshot_path
 OUT = ROOT / "reports" / "spheric_test2"
 SHOWN = ("P1", "P3", "H2", "H4")  # the sensors the issue compares
 COLUMNS = ("method", "across", "d0", "fluid_particles", "status", "t", "peak_P1", "peak_P1_error", "peak_t_P1",
-           "peak_P3", "peak_P3_error", "peak_t_P3", "rms_P1", "rms_P3", "rms_H2", "rms_H4", "rms_until", "lost", "steps",
+           "peak_P3", "peak_P3_error", "peak_t_P3", "impulse_P1", "impulse_P1_error", "impulse_P3",
+           "impulse_P3_error", "rms_P1", "rms_P3", "rms_H2", "rms_H4", "rms_until", "lost", "steps",
            "wall_s", "particle_steps_per_s", "n_threads", "world_bytes", "bytes_per_particle", "maxrss_bytes",
            "library", "commit", "tree_changed")
 
@@ -37,12 +38,13 @@ def _row(job: Job, r: dict, root: Path) -> dict:
     (the scoring as it is now; the particles lost from result.json)."""
     out = {c: r.get(c, "") for c in COLUMNS}
     scores = {s.metric: s for s in spheric_test2_series_scores(job.case(), series_of(job, root))}
-    for m in ("peak_P1", "peak_t_P1", "peak_P3", "peak_t_P3", "rms_P1", "rms_P3", "rms_H2", "rms_H4", "rms_until"):
+    for m in ("peak_P1", "peak_t_P1", "peak_P3", "peak_t_P3", "impulse_P1", "impulse_P3", "rms_P1", "rms_P3", "rms_H2",
+              "rms_H4", "rms_until"):
         out[m] = scores[m].value
     out["lost"] = _score(r, "lost")
     r["scores"].update({m: {"value": s.value, "reference": s.reference, "status": s.status, "unit": s.unit}
                         for m, s in scores.items()})
-    for m in ("peak_P1", "peak_P3"):
+    for m in ("peak_P1", "peak_P3", "impulse_P1", "impulse_P3"):
         out[f"{m}_error"] = out[m] / _reference(r, m) - 1.0
     mem = world_memory(job, root)
     out["world_bytes"] = mem["world_bytes"]
@@ -137,6 +139,7 @@ def write_report(jobs: list[Job], root: Path = RUNS, out: Path = OUT) -> Path:
         plot_side_view([j for j, _ in pairs], root, out / "side_view.png", 0.4 if 0.4 in SNAPSHOT_TIMES else until)
     ref = spheric_test2_measured()
     ref_p1 = float(numpy.max(ref["P1_Pa"][ref["t_s"] <= ST2_IMPACT]))
+    ref_imp = {k: pressure_impulse(ref["t_s"], ref[f"{k}_Pa"], ST2_IMPACT) for k in ("P1", "P3")}
     lines = [
         "# SPHERIC benchmark 2: the dam break against a box (Kleefsman et al. 2005)",
         "",
@@ -155,6 +158,10 @@ def write_report(jobs: list[Job], root: Path = RUNS, out: Path = OUT) -> Path:
         f"- **peak**: the largest reading for t <= {ST2_IMPACT:g} s (the impact on the box), and its time; "
         f"measured: P1 {ref_p1 / 1000:.2f} kPa. The issue's bound for the non-discrete wall: P1 within "
         f"{100 * ST2_P1_TARGET:.0f} %.",
+        f"- **impulse**: the integral of the reading over 0 <= t <= {ST2_IMPACT:g} s, the momentum the water "
+        "gives the face per unit area in the peak's window (the impact and the flow against the face after it); "
+        f"measured: P1 {ref_imp['P1']:.0f} Pa s, P3 {ref_imp['P3']:.0f} Pa s. Not one of the "
+        "issue's bounds: it tells a peak too tall and short from a blow too hard.",
         f"- **RMS**: of the run's series less the measured one over 0 < t <= {ST2_RMS_UNTIL:g} s (*RMS to*: "
         "over a shorter time where the run stopped before), the run interpolated linearly at the measured times "
         f"(about 1 kHz). The issue's bound for H4: {ST2_H4_TARGET:g} m. The metrics are computed from each "
@@ -168,8 +175,9 @@ def write_report(jobs: list[Job], root: Path = RUNS, out: Path = OUT) -> Path:
         "Python, numpy and the series).",
         "",
         "| method | across (d0) | fluid particles | status | P1 peak [kPa] (error) | t [s] | P3 peak [kPa] "
-        "(error) | t [s] | RMS P1 [kPa] | RMS P3 [kPa] | RMS H2 [m] | RMS H4 [m] | RMS to [s] | lost |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "(error) | t [s] | P1 impulse [Pa s] (error) | P3 impulse [Pa s] (error) | RMS P1 [kPa] | RMS P3 [kPa] "
+        "| RMS H2 [m] | RMS H4 [m] | RMS to [s] | lost |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for row in rows:
         lines.append(
@@ -177,6 +185,8 @@ def write_report(jobs: list[Job], root: Path = RUNS, out: Path = OUT) -> Path:
             f"{row['status']} | {_fmt(row['peak_P1'] / 1000, '.2f')} ({_fmt(100 * row['peak_P1_error'], '+.0f')} %) "
             f"| {_fmt(row['peak_t_P1'], '.3f')} | {_fmt(row['peak_P3'] / 1000, '.2f')} "
             f"({_fmt(100 * row['peak_P3_error'], '+.0f')} %) | {_fmt(row['peak_t_P3'], '.3f')} "
+            f"| {_fmt(row['impulse_P1'], '.0f')} ({_fmt(100 * row['impulse_P1_error'], '+.0f')} %) "
+            f"| {_fmt(row['impulse_P3'], '.0f')} ({_fmt(100 * row['impulse_P3_error'], '+.0f')} %) "
             f"| {_fmt(row['rms_P1'] / 1000, '.2f')} | {_fmt(row['rms_P3'] / 1000, '.2f')} "
             f"| {_fmt(row['rms_H2'], '.3f')} | {_fmt(row['rms_H4'], '.3f')} | {_fmt(row['rms_until'], '.2f')} "
             f"| {_fmt(row['lost'], '.0f')} |")

@@ -373,8 +373,9 @@ def spheric_test2(d0: float | None = None, wall: str = "nondiscrete", until: flo
     water height on vertical lines. Reference: the measured series,
     reference_data/spheric_test2_kleefsman2005_experiment.csv. Metrics: P1's
     and P3's first peak (t <= 0.7 s; pass for P1: within 20 % of the measured
-    peak) and its time; the RMS of P1, P3, H2 and H4 against the measured
-    series over the first 2 s (pass for H4: at most 0.05 m); particles lost."""
+    peak) and its time, and their impulse (the integral of p over the same
+    window); the RMS of P1, P3, H2 and H4 against the measured series over the
+    first 2 s (pass for H4: at most 0.05 m); particles lost."""
     if across is not None:
         if isinstance(across, bool) or not isinstance(across, int) or across < 1:
             _fail("across", across, "must be a whole number >= 1")
@@ -423,6 +424,16 @@ def _first_peak(t, p, until: float) -> tuple[float, float]:
     return float(p[w][j]), float(t[w][j])
 
 
+def pressure_impulse(t, p, until: float) -> float:
+    """The integral of p over 0 <= t <= until, by trapezoids over the rows; NaN if no two rows are in it."""
+    t, p = numpy.asarray(t, float), numpy.nan_to_num(numpy.asarray(p, float), nan=0.0)
+    w = t <= until
+    if w.sum() < 2:
+        return math.nan
+    t, p = t[w], p[w]
+    return float(0.5 * numpy.sum((p[1:] + p[:-1]) * numpy.diff(t)))
+
+
 def spheric_test2_series_scores(case: Case, series: dict) -> list[Score]:
     """The metrics of spheric-test2 that its series give (all but the particles lost). A run that
     stopped early is scored over what it ran: its peaks if it passed ST2_IMPACT, its RMS over
@@ -444,6 +455,12 @@ def spheric_test2_series_scores(case: Case, series: dict) -> list[Score]:
                           f"measured one (t = {ref_when:.3f} s)" + (", pass within 20 %" if name == "P1" else ""),
                           until=ST2_IMPACT))
         out.append(judged(f"peak_t_{name}", when, ref_when, None, "s", f"the time of peak_{name}", until=ST2_IMPACT))
+        # what the peak alone hides: the momentum the water gives the face over the impact's window
+        impulse = pressure_impulse(t, p, ST2_IMPACT) if end >= ST2_IMPACT else math.nan
+        ref_impulse = pressure_impulse(ref["t_s"], ref[f"{name}_Pa"], ST2_IMPACT)
+        out.append(judged(f"impulse_{name}", impulse, ref_impulse, None, "Pa s",
+                          f"the integral of p at {name} over 0 <= t <= {ST2_IMPACT:g} s (the impact and the flow "
+                          "against the face after it); reference the measured one", until=ST2_IMPACT))
         rms = sc.front_rms(t, p, ref["t_s"], ref[f"{name}_Pa"], window)
         out.append(judged(f"rms_{name}", rms, 0.0, None, "Pa",
                           f"RMS of p at {name} less the measured series over 0 < t <= rms_until", until=window))

@@ -673,6 +673,12 @@ def test_spheric_test2_scores_the_measurements_as_exact():
     assert scores["peak_P1"].value == pytest.approx(11239.4) and scores["peak_P1"].status == "pass"
     assert scores["peak_t_P1"].value == pytest.approx(0.415, abs=1e-3)
     assert scores["peak_P3"].value == pytest.approx(scores["peak_P3"].reference)
+    # the impulse to 0.7 s by hand: 1,831 Pa s at P1 (the measured series' trapezoids)
+    w7 = ref["t_s"] <= 0.7
+    tt, pp = ref["t_s"][w7], ref["P1_Pa"][w7]
+    by_hand = sum(0.5 * (pp[i] + pp[i + 1]) * (tt[i + 1] - tt[i]) for i in range(len(tt) - 1))
+    assert scores["impulse_P1"].value == pytest.approx(by_hand, rel=1e-12) == pytest.approx(1831.0, abs=1.0)
+    assert scores["impulse_P3"].value == pytest.approx(scores["impulse_P3"].reference)
     for m in ("rms_P1", "rms_P3", "rms_H2", "rms_H4"):
         assert scores[m].value == pytest.approx(0.0, abs=1e-9), m
     assert scores["rms_H4"].status == "pass" and scores["lost"].value == 0
@@ -681,6 +687,7 @@ def test_spheric_test2_scores_the_measurements_as_exact():
     series["eta_H4"] = series["eta_H4"] + 0.06
     scores = {s.metric: s for s in score_spheric_test2(case, series, Fluid())}
     assert scores["peak_P1"].status == "fail" and scores["rms_H4"].status == "fail"
+    assert scores["impulse_P1"].value == pytest.approx(0.75 * scores["impulse_P1"].reference)
     assert scores["rms_H4"].value == pytest.approx(0.06)
     # cut short before 2 s: the RMS over what it ran, not judged
     cut = {k: v[series["t"] <= 1.5] for k, v in series.items()}
@@ -688,7 +695,8 @@ def test_spheric_test2_scores_the_measurements_as_exact():
     assert short["rms_H4"].value == pytest.approx(0.06) and short["rms_H4"].status == "info"
     assert short["rms_until"].value == pytest.approx(1.5, abs=2e-3) and short["peak_P1"].status == "fail"
     early = {k: v[series["t"] <= 0.5] for k, v in series.items()}
-    assert math.isnan({s.metric: s for s in score_spheric_test2(case, early, Fluid())}["peak_P1"].value)
+    early_scores = {s.metric: s for s in score_spheric_test2(case, early, Fluid())}
+    assert math.isnan(early_scores["peak_P1"].value) and math.isnan(early_scores["impulse_P1"].value)
 
 
 def test_spheric_test2_from_the_command_line(tmp_path, capsys):
