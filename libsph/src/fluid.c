@@ -246,7 +246,7 @@ void sph_packed_free(sph_packed *pk)
 {
     double **a[] = {&pk->x, &pk->y, &pk->vx, &pk->vy, &pk->rho, &pk->pr, &pk->fluid, &pk->ax, &pk->ay, &pk->dr,
                     &pk->dd, &pk->tau_xx, &pk->tau_xy, &pk->tau_yy, &pk->tau_xz, &pk->tau_yz, &pk->tau_zz,
-                    &pk->z, &pk->vz, &pk->az};
+                    &pk->z, &pk->vz, &pk->az, &pk->acc4, &pk->rec8};
     for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) free(*a[k]);
     free(pk->row_fluid);
     memset(pk, 0, sizeof *pk);
@@ -262,6 +262,18 @@ static void pack_padding(sph_packed *pk, int k)
         pk->z[k] = 1e300;
         pk->vz[k] = 0.0;
     }
+    if (pk->rec8) {
+        double *r8 = pk->rec8 + 8 * (size_t)k;
+        r8[0] = r8[1] = r8[2] = 1e300;
+        r8[3] = r8[4] = r8[5] = r8[7] = 0.0;
+        r8[6] = 1.0;
+    }
+}
+
+/* n doubles, 32-byte aligned: an entry of acc4 is one AVX vector, of rec8 two */
+static double *packed_column(size_t n)
+{
+    return aligned_alloc(32, (n * sizeof(double) + 31) / 32 * 32);
 }
 
 sph_status sph_pack(sph_world *w)
@@ -284,20 +296,21 @@ sph_status sph_pack(sph_world *w)
         sph_packed_free(pk);
         pk->row_fluid = rf;
         pk->row_capacity = rc;
-        /* the SPS columns (3 in 2D, 6 in 3D) and the z columns (3D only): 8 bytes a particle each, held only where
-         * needed */
-        const int sps = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS, d3 = w->dim == 3;
+        /* doubles per entry of each column, 0 where not held: the SPS columns (3 in 2D, 6 in 3D) and the z
+         * columns only where needed; 3D keeps its sums in acc4 (ax, ay, az, dr side by side) and a copy of
+         * the state in rec8, where 2D has the columns ax, ay, dr */
+        const int sps = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS, d3 = w->dim == 3, d2 = !d3;
         const struct {
             double **col;
-            int needed;
+            int per_entry;
         } a[] = {{&pk->x, 1},  {&pk->y, 1},  {&pk->vx, 1}, {&pk->vy, 1}, {&pk->rho, 1},    {&pk->pr, 1},
-                 {&pk->fluid, 1}, {&pk->ax, 1}, {&pk->ay, 1}, {&pk->dr, 1}, {&pk->dd, 1},
+                 {&pk->fluid, 1}, {&pk->ax, d2}, {&pk->ay, d2}, {&pk->dr, d2}, {&pk->dd, 1},
                  {&pk->tau_xx, sps}, {&pk->tau_xy, sps}, {&pk->tau_yy, sps},
                  {&pk->tau_xz, sps && d3}, {&pk->tau_yz, sps && d3}, {&pk->tau_zz, sps && d3},
-                 {&pk->z, d3}, {&pk->vz, d3}, {&pk->az, d3}};
+                 {&pk->z, d3}, {&pk->vz, d3}, {&pk->acc4, 4 * d3}, {&pk->rec8, 8 * d3}};
         for (size_t k = 0; k < sizeof a / sizeof a[0]; k++) {
-            if (!a[k].needed) continue;
-            if (!(*a[k].col = malloc((size_t)need * sizeof(double)))) {
+            if (!a[k].per_entry) continue;
+            if (!(*a[k].col = packed_column((size_t)need * (size_t)a[k].per_entry))) {
                 sph_packed_free(pk);
                 return SPH_ERR_NOMEM;
             }
@@ -325,6 +338,11 @@ sph_status sph_pack(sph_world *w)
             pk->rho[q] = rho;
             pk->pr[q] = w->p[j] / (rho * rho);
             pk->fluid[q] = is_fluid ? 1.0 : 0.0;
+            if (pk->rec8) { /* fluid3d.c copies a listed neighbour from here, a vector at a time */
+                double *r8 = pk->rec8 + 8 * (size_t)q;
+                r8[0] = pk->x[q], r8[1] = pk->y[q], r8[2] = pk->z[q], r8[3] = pk->vx[q];
+                r8[4] = pk->vy[q], r8[5] = pk->vz[q], r8[6] = rho, r8[7] = pk->pr[q];
+            }
         }
         for (int q = ke + off; q < ke + off + pad; q++) pack_padding(pk, q);
         pk->row_fluid[r] = fluid;

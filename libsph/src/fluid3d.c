@@ -16,6 +16,9 @@
 #include <math.h>
 
 #include "fluid_lanes.h"
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
 
 /* Each fluid particle's SPS stress / rho (pair.h, sph_sps_tau, six components) from its velocity
  * gradient grad v_i = sum_j (m_j / rho_j) (v_j - v_i) (x) grad_i W_ij, as fluid.c's sps_stress;
@@ -186,27 +189,44 @@ static half3_geometry half3_geometry_of(const sph_grid *g, double two_h)
  * trimmed to the chord of the support at the row's nearest edge. Returns the
  * count of runs. */
 enum { SPH_HALF_RUNS3 = 1 + SPH_ROW_SPLIT + SPH_ROW_SPLIT * (2 * SPH_ROW_SPLIT + 1) };
+#if SPH_ROW_SPLIT != 1
+#error "half_runs3 lists the half block of SPH_ROW_SPLIT = 1"
+#endif
+/* the half block's rows besides the particle's own (R = 1): (y + 1, z), then (y - 1 .. y + 1, z + 1) */
+static const int half_dy3[4] = {1, -1, 0, 1}, half_dz3[4] = {0, 1, 1, 1};
 static inline int half_runs3(const sph_grid *g, const half3_geometry *c, int ps, int cx, int cy, int cz,
                              const double p[3], int *rb, int *re)
 {
-    const int ncx = g->ncell[0], ncy = g->ncell[1], ncz = g->ncell[2], S = SPH_CELL_SPLIT, R = SPH_ROW_SPLIT;
+    const int ncx = g->ncell[0], ncy = g->ncell[1], ncz = g->ncell[2], S = SPH_CELL_SPLIT;
     const int pad = SPH_ROW_PAD;
     const int row0 = cz * ncy + cy;
     rb[0] = ps + 1;
     re[0] = g->cell_start[row0 * ncx + (cx + S < ncx ? cx + S + 1 : ncx)] + row0 * pad;
+    /* the four chords and their cells side by side (one vector), then the rows in order */
+    double x_lo[4], x_hi[4];
+    int c_lo[4], c_hi[4];
+    long long in[4];
+#pragma omp simd
+    for (int r = 0; r < 4; r++) {
+        const int y = cy + half_dy3[r], z = cz + half_dz3[r];
+        const double y0 = c->y_lo + y * c->cy_w, y1 = y0 + c->cy_w, z0 = c->z_lo + z * c->cz_w, z1 = z0 + c->cz_w;
+        const double half = sph_row_half_chord(y0, y1, z0, z1, p, c->margin, c->h2x4);
+        in[r] = (half >= 0.0) & (y >= 0) & (y < ncy) & (z < ncz);
+        x_lo[r] = p[0] - half;
+        x_hi[r] = p[0] + half;
+    }
+#pragma omp simd
+    for (int r = 0; r < 4; r++) {
+        c_lo[r] = sph_grid_coord(g, 0, x_lo[r]);
+        c_hi[r] = sph_grid_coord(g, 0, x_hi[r]);
+    }
     int n = 1;
-    for (int z = cz; z <= cz + R && z < ncz; z++) {
-        const double z0 = c->z_lo + z * c->cz_w, z1 = z0 + c->cz_w;
-        for (int y = z == cz ? cy + 1 : cy - R; y <= cy + R; y++) {
-            if (y < 0 || y >= ncy) continue;
-            const double y0 = c->y_lo + y * c->cy_w, y1 = y0 + c->cy_w;
-            const double half = sph_row_half_chord(y0, y1, z0, z1, p, c->margin, c->h2x4);
-            if (half < 0.0) continue;
-            const int row = z * ncy + y, *start = g->cell_start + row * ncx;
-            rb[n] = start[sph_grid_coord(g, 0, p[0] - half)] + row * pad;
-            re[n] = start[sph_grid_coord(g, 0, p[0] + half) + 1] + row * pad;
-            if (re[n] > rb[n]) n++;
-        }
+    for (int r = 0; r < 4; r++) {
+        if (!in[r]) continue;
+        const int row = (cz + half_dz3[r]) * ncy + cy + half_dy3[r], *start = g->cell_start + row * ncx;
+        rb[n] = start[c_lo[r]] + row * pad;
+        re[n] = start[c_hi[r] + 1] + row * pad;
+        if (re[n] > rb[n]) n++;
     }
     return n;
 }
@@ -304,6 +324,59 @@ static inline void gathered3_take(gathered3 *gb, int q, const sph_packed *pk, in
     }
 }
 
+/* The listed neighbours' copy and the adding back of their shares, a vector (4 entries) at a time
+ * where AVX is there: each entry's state lies side by side in rec8 and its sums in acc4 (internal.h),
+ * so a 4 x 4 transpose turns 4 entries into 4 slots of the copy's columns and 4 slots' shares into 4
+ * entries' sums. The same values land in the same places as the scalar forms below: the same bits. */
+#if defined(__AVX__)
+/* rows a[0..3] of 4 doubles to their columns: c[k] = (a[0][k], a[1][k], a[2][k], a[3][k]) */
+static inline void transpose4(const __m256d a[4], __m256d c[4])
+{
+    const __m256d t0 = _mm256_unpacklo_pd(a[0], a[1]), t1 = _mm256_unpackhi_pd(a[0], a[1]);
+    const __m256d t2 = _mm256_unpacklo_pd(a[2], a[3]), t3 = _mm256_unpackhi_pd(a[2], a[3]);
+    c[0] = _mm256_permute2f128_pd(t0, t2, 0x20);
+    c[1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+    c[2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+    c[3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/* slots 1 + m .. 4 + m <- the listed entries at[m .. m + 3] (gathered3_take without SPS's stress) */
+static inline void gathered3_take4(gathered3 *gb, int m, const sph_packed *pk)
+{
+    double *const cols[2][4] = {{gb->x, gb->y, gb->z, gb->vx}, {gb->vy, gb->vz, gb->rho, gb->pr}};
+    for (int half = 0; half < 2; half++) {
+        __m256d a[4], c[4];
+        for (int l = 0; l < 4; l++) a[l] = _mm256_load_pd(pk->rec8 + 8 * (size_t)gb->at[m + l] + 4 * half);
+        transpose4(a, c);
+        for (int k = 0; k < 4; k++) _mm256_storeu_pd(cols[half][k] + 1 + m, c[k]);
+    }
+}
+
+/* acc4_add of slots 1 + m .. 4 + m to the entries at[m .. m + 3] (distinct: each is listed once) */
+static inline void acc4_add4(const sph_packed *pk, const gathered3 *gb, int m)
+{
+    const int q = 1 + m;
+    const __m256d a[4] = {_mm256_loadu_pd(gb->ax + q), _mm256_loadu_pd(gb->ay + q), _mm256_loadu_pd(gb->az + q),
+                          _mm256_loadu_pd(gb->dr + q)};
+    __m256d c[4];
+    transpose4(a, c);
+    for (int l = 0; l < 4; l++) {
+        const int e = gb->at[m + l];
+        double *s = pk->acc4 + 4 * (size_t)e;
+        _mm256_store_pd(s, _mm256_add_pd(_mm256_load_pd(s), c[l]));
+        pk->dd[e] += gb->dd[q + l];
+    }
+}
+#endif
+
+/* entry e's sums += slot q's share */
+static inline void acc4_add(const sph_packed *pk, const gathered3 *gb, int e, int q)
+{
+    double *s = pk->acc4 + 4 * (size_t)e;
+    s[0] += gb->ax[q], s[1] += gb->ay[q], s[2] += gb->az[q], s[3] += gb->dr[q];
+    pk->dd[e] += gb->dd[q];
+}
+
 /* the lanes a 4-bit mask keeps, in order */
 static const signed char kept4[16][SPH_VEC] = {
     {0, 0, 0, 0}, {0, 0, 0, 0}, {1, 0, 0, 0}, {0, 1, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}, {1, 2, 0, 0}, {0, 1, 2, 0},
@@ -365,7 +438,12 @@ static SPH_ALWAYS_INLINE void pairs_gathered3(gathered3 *gb, const sph_pair_cons
             if (kk >= re[run] && ++run < nrun) kk = rb[run];
         }
         if (n == 0) continue;
-        for (int m = 0; m < n; m++) gathered3_take(gb, 1 + m, pk, gb->at[m], with_tau);
+        int m = 0;
+#if defined(__AVX__)
+        if (!with_tau)
+            for (; m + 4 <= n; m += 4) gathered3_take4(gb, m, pk);
+#endif
+        for (; m < n; m++) gathered3_take(gb, 1 + m, pk, gb->at[m], with_tau);
         for (int q = 1 + n; q < 1 + (n + SPH_VEC - 1) / SPH_VEC * SPH_VEC; q++) { /* far away, as sph_pack's padding */
             gb->x[q] = gb->y[q] = gb->z[q] = 1e300;
             gb->vx[q] = gb->vy[q] = gb->vz[q] = gb->pr[q] = 0.0;
@@ -375,20 +453,19 @@ static SPH_ALWAYS_INLINE void pairs_gathered3(gathered3 *gb, const sph_pair_cons
         if (pass == PASS_RATES) {
             fluid_pairs_half(k, &gb->view, 0, &b0, &e0, 1, model, kern, forms, 1, 1, diff, hgv[0], hgv[1], hgv[2],
                              mass, nu_out, pairs_out);
-            for (int m = 0; m < n; m++) {
-                const int e = gb->at[m], q = 1 + m;
-                pk->ax[e] += gb->ax[q], pk->ay[e] += gb->ay[q], pk->az[e] += gb->az[q];
-                pk->dr[e] += gb->dr[q], pk->dd[e] += gb->dd[q];
-            }
+            m = 0;
+#if defined(__AVX__)
+            for (; m + 4 <= n; m += 4) acc4_add4(pk, gb, m);
+#endif
+            for (; m < n; m++) acc4_add(pk, gb, gb->at[m], 1 + m);
         } else {
             strain_pairs_half(k, &gb->view, 0, &b0, &e0, 1, kern, 1, 1, mass, cols);
-            for (int m = 0; m < n; m++)
+            for (m = 0; m < n; m++)
                 for (int c = 0; c < 6; c++) out[c][gb->at[m]] += sums[c][1 + m];
         }
     }
     if (pass == PASS_RATES) {
-        pk->ax[ps] += gb->ax[0], pk->ay[ps] += gb->ay[0], pk->az[ps] += gb->az[0];
-        pk->dr[ps] += gb->dr[0], pk->dd[ps] += gb->dd[0];
+        acc4_add(pk, gb, ps, 0);
     } else {
         for (int c = 0; c < 6; c++) out[c][ps] += sums[c][0];
     }
@@ -467,7 +544,10 @@ static void fluid_rates_packed3(sph_world *w)
     const int forms = w->momentum_form != SPH_MOMENTUM_RHO2 || w->continuity_form != SPH_CONTINUITY_MASS || w->tensile;
     const int npk = g->cell_start[g->total_cells] + rows * pad;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int q = 0; q < npk; q++) pk->ax[q] = pk->ay[q] = pk->az[q] = pk->dr[q] = pk->dd[q] = 0.0;
+    for (int q = 0; q < npk; q++) {
+        for (int c = 0; c < 4; c++) pk->acc4[4 * (size_t)q + c] = 0.0;
+        pk->dd[q] = 0.0;
+    }
     /* the eddy viscosity of SPS bounds dt too */
     double visc_max = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS ? sps_stress_packed3(w, &k) : 0.0;
     long pairs = 0;
@@ -483,10 +563,11 @@ static void fluid_rates_packed3(sph_world *w)
         for (int kk = kb; kk < ke; kk++) {
             const int j = idx[kk];
             if (j >= nf) continue;
-            w->rates.acc[0][j] = pk->ax[kk + off];
-            w->rates.acc[1][j] = pk->ay[kk + off];
-            w->rates.acc[2][j] = pk->az[kk + off];
-            w->rates.drho[j] = pk->dr[kk + off];
+            const double *a = pk->acc4 + 4 * (size_t)(kk + off);
+            w->rates.acc[0][j] = a[0];
+            w->rates.acc[1][j] = a[1];
+            w->rates.acc[2][j] = a[2];
+            w->rates.drho[j] = a[3];
             w->rates.diff_diag[j] = pk->dd[kk + off];
         }
     }

@@ -67,11 +67,16 @@ typedef struct sph_packed {
     int *row_fluid, row_capacity;       /* fluid particles in each row: the threads' share of the work */
     double *x, *y, *vx, *vy, *rho, *pr; /* pr = P / rho^2 */
     double *fluid;                      /* 1 for a fluid particle, 0 for a wall particle */
-    double *ax, *ay, *dr, *dd;          /* the fluid loop's sums, in the same order */
+    double *ax, *ay, *dr, *dd;          /* the fluid loop's sums, in the same order (3D: dd only, the rest in acc4) */
     /* laminar + SPS only (else NULL): the SPS stress / rho^2 (xx, xy, yy; 3D adds xz, yz, zz) of each
      * entry, 0 off the fluid */
     double *tau_xx, *tau_xy, *tau_yy, *tau_xz, *tau_yz, *tau_zz;
-    double *z, *vz, *az;                /* 3D only (else NULL) */
+    double *z, *vz;                     /* 3D only (else NULL) */
+    double *az;                         /* fluid3d.c's gathered views only (the world's 3D sums are in acc4) */
+    /* 3D only (else NULL), 32-byte aligned: each entry's sums ax, ay, az, dr side by side, and a copy of its
+     * x, y, z, vx, vy, vz, rho, pr side by side, so that fluid3d.c adds a neighbour's share back and copies
+     * a listed neighbour a vector at a time */
+    double *acc4, *rec8;
 } sph_packed;
 
 /* Time derivatives filled by one rate evaluation. */
