@@ -521,6 +521,21 @@ static inline double sph_kernel_df(sph_kernel k, double q)
  * within q h of a point per radian, in 2D; its value at q = 2 makes W integrate
  * to 1 (2 pi norm h^2 moment(2) = 1). */
 double sph_kernel_moment(sph_kernel k, double q);
+/* the same, each branch computed and one selected, so that a loop of them vectorises (the
+ * quadrature of wall_integral3.c); the bits of sph_kernel_moment, which returns it */
+static inline double sph_kernel_moment_lanes(sph_kernel k, double q)
+{
+    if (k == SPH_KERNEL_WENDLAND) {
+        const double q2 = q * q, e = 2.0 - q, e5 = e * e * e * e * e;
+        const double in = q2 * (0.5 + q2 * (-0.625 + q * (0.5 + q * (-5.0 / 32.0 + q / 56.0))));
+        const double out = 2.0 / 7.0 - e5 / 16.0 * (2.0 - 1.5 * e + 2.0 / 7.0 * e * e);
+        return q >= 2.0 ? 2.0 / 7.0 : q <= 1.0 ? in : out;
+    }
+    const double t = 2.0 - q, t4 = t * t * t * t;
+    const double in = q * q * (0.5 - q * q * (0.375 - 0.15 * q));
+    const double out = 0.275 + 0.25 * (0.3 - (0.5 * t4 - 0.2 * t4 * t));
+    return q >= 2.0 ? 0.35 : q <= 1.0 ? in : out;
+}
 /* kernel.c: int_0^q f(p) p^2 dp, the kernel mass within q h of a point per
  * steradian, over norm h^3, in 3D (4 pi norm h^3 moment3(2) = 1). */
 double sph_kernel_moment3(sph_kernel k, double q);

@@ -56,22 +56,7 @@ const char *sph_kernel_doc(int k) { return sph_kernel_name(k) ? kernel_docs[k] :
  * E^5/16 (2 - 1.5E + 2E^2/7), E = 2 - q (exact as q -> 2), and the whole
  * support holds 2/7 (2 pi alpha h^2 2/7 = 1); below q = 1 the polynomial in
  * p, p^2/2 - 5p^4/8 + p^5/2 - 5p^6/32 + p^7/56, does not cancel. */
-double sph_kernel_moment(sph_kernel k, double q)
-{
-    if (k == SPH_KERNEL_WENDLAND) {
-        if (q >= 2.0) return 2.0 / 7.0;
-        if (q <= 1.0) {
-            const double q2 = q * q;
-            return q2 * (0.5 + q2 * (-0.625 + q * (0.5 + q * (-5.0 / 32.0 + q / 56.0))));
-        }
-        const double e = 2.0 - q, e5 = e * e * e * e * e;
-        return 2.0 / 7.0 - e5 / 16.0 * (2.0 - 1.5 * e + 2.0 / 7.0 * e * e);
-    }
-    if (q >= 2.0) return 0.35;
-    if (q <= 1.0) return q * q * (0.5 - q * q * (0.375 - 0.15 * q));
-    const double t = 2.0 - q, t4 = t * t * t * t;
-    return 0.275 + 0.25 * (0.3 - (0.5 * t4 - 0.2 * t4 * t));
-}
+double sph_kernel_moment(sph_kernel k, double q) { return sph_kernel_moment_lanes(k, q); }
 
 /* int_0^q f(p) p^2 dp (derived here, as sph_kernel_moment: the branches'
  * antiderivatives). Cubic: q^3/3 - 0.3 q^5 + q^6/8 below q = 1; beyond, in

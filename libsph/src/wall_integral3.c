@@ -43,22 +43,27 @@ static double smooth_piece(sph_kernel kern, double q2, double mq, double d, doub
     const int panels = (int)ceil((tb - ta) / 1.5);
     const double width = (tb - ta) / panels, hw = 0.5 * width;
     /* cosh(m +- hw x_k) = (e^m e^(+-hw x_k) + 1 / (e^m e^(+-hw x_k))) / 2: one exp a panel and four a
-     * piece instead of eight cosh a panel, every term positive (no cancellation at large tau) */
-    double ep[4], en[4];
+     * piece instead of eight cosh a panel, every term positive (no cancellation at large tau). The
+     * 8 nodes in the order k, then - and +: one vector loop a panel, summed after it in that order. */
+    double f8[8], w8[8];
     for (int k = 0; k < 4; k++) {
-        ep[k] = exp(hw * gl8_x[k]);
-        en[k] = 1.0 / ep[k];
+        const double ep = exp(hw * gl8_x[k]);
+        f8[2 * k] = 1.0 / ep;
+        f8[2 * k + 1] = ep;
+        w8[2 * k] = w8[2 * k + 1] = gl8_w[k];
     }
     double sum = 0.0;
     for (int p = 0; p < panels; p++) {
         const double em = exp(ta + (p + 0.5) * width);
+        double term[8];
+#pragma omp simd
+        for (int n = 0; n < 8; n++) {
+            const double e = em * f8[n], ch = 0.5 * (e + 1.0 / e), rho = d * ch;
+            const double s = sqrt(q2 + rho * rho);
+            term[n] = w8[n] * (sph_kernel_moment_lanes(kern, s < 2.0 ? s : 2.0) - mq) / ch;
+        }
         double part = 0.0;
-        for (int k = 0; k < 4; k++)
-            for (int sgn = 0; sgn < 2; sgn++) {
-                const double e = em * (sgn ? ep[k] : en[k]), ch = 0.5 * (e + 1.0 / e), rho = d * ch;
-                const double s = sqrt(q2 + rho * rho);
-                part += gl8_w[k] * (sph_kernel_moment(kern, s < 2.0 ? s : 2.0) - mq) / ch;
-            }
+        for (int n = 0; n < 8; n++) part += term[n];
         sum += hw * part;
     }
     return sum;
