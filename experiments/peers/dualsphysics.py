@@ -275,34 +275,40 @@ def _num(v) -> str:
     return repr(float(v)) if isinstance(v, float) else str(v)
 
 
-def case_xml(case: PeerCase, wall: str, parts: Particles, settings: Settings = SETTINGS) -> str:
-    c = constants(case)
-    nb, n = parts.nbound, parts.n
+def xml_text(consts: dict, params: dict, nbound: int, n: int, data2d: bool = True) -> str:
+    """<case>.xml: the constants block (constants()'s keys), the particles' blocks, the parameters;
+    data2d (2D in x-z at y = 0) or 3D."""
     lines = ['<?xml version="1.0" encoding="UTF-8" ?>',
              '<case app="sphwall experiments/peers/dualsphysics.py (no GenCase)">', "  <execution>",
-             "    <constants>", '      <data2d value="true" />', '      <data2dposy value="0" />',
-             '      <gravity x="{}" y="{}" z="{}" />'.format(*(_num(g) for g in c["gravity"]))]
+             "    <constants>", f'      <data2d value="{"true" if data2d else "false"}" />']
+    if data2d:
+        lines.append('      <data2dposy value="0" />')
+    lines.append('      <gravity x="{}" y="{}" z="{}" />'.format(*(_num(g) for g in consts["gravity"])))
     for k in ("cflnumber", "gamma", "rhop0", "dp", "h", "b", "massbound", "massfluid"):
-        lines.append(f'      <{k} value="{_num(c[k])}" />')
+        lines.append(f'      <{k} value="{_num(consts[k])}" />')
     lines += ["    </constants>",
-              f'    <particles np="{n}" nb="{nb}" nbf="{nb}" mkboundfirst="11" mkfluidfirst="1">',
-              f'      <fixed mkbound="0" begin="0" count="{nb}" />',
-              f'      <fluid mkfluid="0" begin="{nb}" count="{n - nb}" />', "    </particles>", "    <parameters>"]
-    for k, v in parameters(case, wall, settings).items():
+              f'    <particles np="{n}" nb="{nbound}" nbf="{nbound}" mkboundfirst="11" mkfluidfirst="1">',
+              f'      <fixed mkbound="0" begin="0" count="{nbound}" />',
+              f'      <fluid mkfluid="0" begin="{nbound}" count="{n - nbound}" />', "    </particles>", "    <parameters>"]
+    for k, v in params.items():
         lines.append(f"      <parameter key={quoteattr(k)} value={quoteattr(_num(v))} />")
     lines += ["    </parameters>", "  </execution>", "</case>", ""]
     return "\n".join(lines)
 
 
-def case_bi4(case: PeerCase, parts: Particles, casename: str) -> jbd.Item:
-    """The JPartDataBi4 item the solver loads (JPartsLoad4::LoadParticles)."""
-    c = constants(case)
+def case_xml(case: PeerCase, wall: str, parts: Particles, settings: Settings = SETTINGS) -> str:
+    return xml_text(constants(case), parameters(case, wall, settings), parts.nbound, parts.n)
+
+
+def case_item(parts: Particles, casename: str, consts: dict, data2d: bool = True) -> jbd.Item:
+    """The JPartDataBi4 item the solver loads (JPartsLoad4::LoadParticles), 2D or 3D."""
+    c = consts
     nb, n = parts.nbound, parts.n
     root = jbd.Item("JPartDataBi4")
     root.set("Piece", "uint", 0).set("Npiece", "uint", 1).set("RunCode", "text", "00000000")
     root.set("Date", "text", "???").set("AppName", "text", "sphwall experiments/peers").set("CaseName", "text",
                                                                                                casename)
-    root.set("Data2d", "bool", True).set("Data2dPosY", "double", 0.0)
+    root.set("Data2d", "bool", data2d).set("Data2dPosY", "double", 0.0)
     root.set("MapPosMin", "double3", (0, 0, 0)).set("MapPosMax", "double3", (0, 0, 0))  # 0 = not given: computed
     root.set("PeriMode", "int", 0)  # PERI_None (JPeriodicDef.h TpPeri)
     for k in ("PeriXinc", "PeriYinc", "PeriZinc"):
@@ -330,6 +336,10 @@ def case_bi4(case: PeerCase, parts: Particles, casename: str) -> jbd.Item:
         part.array("BoundNor", "float3", parts.normals)
     root.items.append(part)
     return root
+
+
+def case_bi4(case: PeerCase, parts: Particles, casename: str) -> jbd.Item:
+    return case_item(parts, casename, constants(case))
 
 
 def write_case(case: PeerCase, wall: str, folder: Path, casename: str = "Case") -> Particles:

@@ -237,13 +237,16 @@ static void wall_pressure3(const sph_world *w, const test_tank3 *t, double *floo
     *edge_count = c[1];
 }
 
-static tank3_figures run_tank3(const char *method, int n, double until, int threads)
+static tank3_figures run_tank3(const char *method, int n, double until, int threads, const sph_param_value *params,
+                               int n_params)
 {
     tank3_figures r = {0};
     test_tank3 t;
     test_tank3_init(&t, 2 * n, n, n, 0.1 / n);
     t.def.wall_method = method;
     t.def.n_threads = threads;
+    t.def.wall_params = params;
+    t.def.n_wall_params = n_params;
     sph_world *w = test_create(&t.def);
     if (!w) {
         test_tank3_free(&t);
@@ -295,6 +298,11 @@ static tank3_figures run_tank3(const char *method, int n, double until, int thre
     return r;
 }
 
+/* The dynamic wall's bound in the still tank below (12 deep, 0.4 s, 2 threads) on its 3D default,
+ * GenCase's lattice: measured 0.0228 of rho g H (largest speed 0.079 m/s); on SPHysics' staggered
+ * sheets 0.0424 (0.195 m/s), which fails it. The measured value + 0.0072. */
+#define DYNAMIC_LATTICE_3D 0.030
+
 void test_still_tank_3d(void)
 {
     /* every wall method that steps in 3D, from the library's list: a tank 12 particles deep keeps
@@ -308,11 +316,11 @@ void test_still_tank_3d(void)
      * 0.057 m/s), the fluid held 0.61 d0 off the floor at its lowest; bounds 0.28, 0.5 m/s and
      * 0.14 m/s (measured + 25 %: the weight along one edge only, P(chi1), which pushes up to
      * twice as hard, gives 0.306, 0.550 and 0.157 m/s and fails all three). */
-    int tested = 0, adami = 0, mdbc = 0;
+    int tested = 0, adami = 0, mdbc = 0, dynamic = 0;
     for (int m = 0; m < sph_wall_method_count(); m++) {
         if (!(sph_wall_method_dims(m) & 8)) continue;
         const char *name = sph_wall_method_name(m);
-        const tank3_figures f = run_tank3(name, 12, 0.4, 2);
+        const tank3_figures f = run_tank3(name, 12, 0.4, 2, NULL, 0);
         if (!f.ok) continue;
         tested++;
         MEASURED("3D still tank, %s: pressure RMS %.4f of rho g H, largest speed %.3f m/s, RMS speed %.4f m/s, %d "
@@ -342,6 +350,18 @@ void test_still_tank_3d(void)
             CHECK(f.edge_rms < 0.057, "mdbc: the bottom edges' and corners' boundary pressure off rho0 g (H - z) by "
                   "%.4f RMS", f.edge_rms);
         }
+        if (!strcmp(name, "dynamic")) {
+            dynamic = 1;
+            /* its layout in 3D (auto: GenCase's lattice, as DualSPHysics) against SPHysics' staggered
+             * sheets d0/2 apart, the 2D default: see DYNAMIC_LATTICE_3D below */
+            const sph_param_value staggered[1] = {{"layout", 1.0}};
+            const tank3_figures g = run_tank3(name, 12, 0.4, 2, staggered, 1);
+            MEASURED("3D still tank, dynamic: pressure RMS %.4f of rho g H on the lattice (the default), %.4f on "
+                     "staggered sheets; largest speed %.3f and %.3f m/s", f.p_rms, g.p_rms, f.max_speed, g.max_speed);
+            CHECK(f.p_rms < DYNAMIC_LATTICE_3D, "dynamic (lattice): pressure RMS %.4f of rho g H", f.p_rms);
+            CHECK(g.ok && g.p_rms > f.p_rms, "dynamic: the staggered sheets' pressure RMS %.4f, the lattice's %.4f",
+                  g.p_rms, f.p_rms);
+        }
         if (strcmp(name, "adami")) continue;
         adami = 1;
         MEASURED("3D still tank, adami: wall particles' pressure against rho0 g (H - z_w), RMS %.4f of rho g H under "
@@ -363,8 +383,8 @@ void test_still_tank_3d(void)
         CHECK(f.edge_rms < 0.065, "adami: the bottom edges' and corners' wall pressure off rho0 g (H - z) by %.4f RMS",
               f.edge_rms);
     }
-    CHECK(tested >= 5 && adami && mdbc, "only %d wall methods step in 3D (adami %s, mdbc %s)", tested,
-          adami ? "among them" : "not", mdbc ? "among them" : "not");
+    CHECK(tested >= 5 && adami && mdbc && dynamic, "only %d wall methods step in 3D (adami %s, mdbc %s, dynamic %s)",
+          tested, adami ? "among them" : "not", mdbc ? "among them" : "not", dynamic ? "among them" : "not");
 }
 
 /* 1 and 2 threads, every 3D wall method and integrator: the same bits after 40 steps; and a

@@ -260,7 +260,8 @@ def test_wall_method_tables():
     assert case.resolved().solver.wall_params["repulsive"] == {"spacing": 0.25, "coef": 0.01, "depth": 0.5, "eps_u": 40.0, "receding": False, "eps_z": "fluid", "scale": "sound", "drag": "explicit"}
     assert Simulation(dataclasses.replace(case, solver=dataclasses.replace(
         case.solver, wall_method="dynamic")), n_threads=1).wall_params == {"layers": 3, "spacing": 1.0,
-                                                                                 "depth": 0.5, "rho_min": "rho0"}
+                                                                                 "depth": 0.5, "rho_min": "rho0",
+                                                                                 "layout": "auto"}
 
 
 @pytest.mark.parametrize(

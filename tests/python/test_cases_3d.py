@@ -304,6 +304,22 @@ def test_the_particle_walls_step_in_3d():
         assert sim.fluid_count == 250 and sim.diagnostics().behind_walls == 0
 
 
+def test_the_dynamic_walls_layouts_in_3d():
+    # 3D's default (layout = auto) is GenCase's lattice, as DualSPHysics: every wall particle on the
+    # fluid's lattice, (i + 1/2) d0 in each axis, d0 apart across the wall; `staggered` gives
+    # SPHysics' sheets d0/2 apart (the C test still_tank_3d compares their hydrostatic pressure)
+    d0 = 0.01
+    for layout, gap in (("auto", 1.0), ("lattice", 1.0), ("staggered", 0.5)):
+        sim = Simulation(tank3d(wall_method="dynamic", dynamic={"layout": layout}))
+        nf = sim.fluid_count
+        walls = np.column_stack([sim.field(k)[nf:] for k in "xyz"]) / d0
+        under = (walls[:, 0] > 0.0) & (walls[:, 0] < 10.0) & (walls[:, 1] > 0.0) & (walls[:, 1] < 5.0)
+        floor = np.unique(np.round(walls[under, 2], 9))  # the floor's rows under the water
+        assert np.allclose(floor, -0.5 - gap * np.arange(len(floor))[::-1]) and len(floor) == 2, (layout, floor)
+        on_lattice = np.allclose(walls - np.floor(walls), 0.5)
+        assert on_lattice == (gap == 1.0), layout
+
+
 def test_the_reference_codes_time_step_rules_step_in_3d():
     # at rest the pair rate is 0: SPHysics' rule is cfl min(sqrt(h/|a|), h/c), DualSPHysics' the same
     # with |a - g|; the C test dt_rules_3d checks both against every pair in motion

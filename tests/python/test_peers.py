@@ -794,3 +794,27 @@ def test_dualsphysics_runs_the_hand_written_case(tmp_path):
     # its last Part is written at the first step past TimeMax (measured: t = 0.0050207 s, one dt past)
     assert rows[-1]["t"] == pytest.approx(0.005, abs=5e-5) and info["excluded"] == 0
     assert rows[-1]["Z"] > rows[0]["Z"]  # the column has started to spread
+
+
+from experiments.peers import still_tank_3d as st3  # noqa: E402
+
+
+def test_the_3d_still_tank_case_for_dualsphysics(tmp_path):
+    # libsph's fluid and GenCase's solid, 3 nodes deep on the fluid's lattice, in a 3D case;
+    # its hydrostatic start scores p_rms ~ 0 read back as the solver's own Part file would be
+    info = st3.write_case(tmp_path, 0.1, 3)
+    assert info["fluid"] == 28 * 14 * 14 and info["boundary"] == 34 * 20 * 24 - 28 * 14 * 21
+    xml = (tmp_path / "Case.xml").read_text()
+    assert '<data2d value="false" />' in xml and "data2dposy" not in xml and '"DensityDT" value="3"' in xml
+    root = jbd.read(tmp_path / "Case.bi4", "JPartDataBi4")
+    assert root.value("Data2d") == 0 and root.value("CaseNfluid") == info["fluid"]
+    pos = root.item("PART_0000").get_array("Posd")
+    solid = pos[:info["boundary"]] / info["d0"]
+    assert np.allclose(solid - np.floor(solid), 0.5) and solid[:, 2].min() == pytest.approx(-2.5)
+    inside = (solid[:, 0] > 0) & (solid[:, 0] < 28) & (solid[:, 1] > 0) & (solid[:, 1] < 14) & (solid[:, 2] > 0)
+    assert not inside.any()
+    data = tmp_path / "out" / "data"
+    data.mkdir(parents=True)
+    shutil.copy(tmp_path / "Case.bi4", data / "Part_0000.bi4")
+    (row,) = st3.read_scores(tmp_path, info)
+    assert row["fluid"] == info["fluid"] and row["p_rms"] < 1e-4  # Rhop is float32
