@@ -14,8 +14,10 @@
 #                is built by its Makefile_cpu under build/peers/dualsphysics/
 #                (Chrono, WaveGen, MoorDyn+ off; g++ needed) and run on the
 #                case written without GenCase (experiments/peers/dualsphysics.py),
-#                DBC and mDBC, on 1 and 2 threads. Without it the report keeps
-#                DualSPHysics' last figures.
+#                DBC and mDBC, on 1 and 2 threads; and the 3D still tank, its DBC
+#                beside libsph's dynamic wall (experiments/peers/still_tank_3d.py,
+#                about 11 minutes; the table it prints is in docs/method.md).
+#                Without it the report keeps DualSPHysics' last figures.
 #                PySPH runs when the `peers` extra is installed in .venv
 #                (`make peers-extra`); without it the report says so and keeps
 #                PySPH's last measured figures.
@@ -47,6 +49,7 @@ peers: setup $(VENV)/.sphwall-report
 	fi
 	OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments peers $(if $(SPHYSICS2D_SRC),--sphysics2d-src "$(SPHYSICS2D_SRC)") \
 	  $(if $(DUALSPHYSICS_SRC),--dualsphysics-src "$(DUALSPHYSICS_SRC)")
+	$(if $(DUALSPHYSICS_SRC),OMP_WAIT_POLICY=PASSIVE $(VPY) -m experiments.peers.still_tank_3d --dualsphysics-src "$(DUALSPHYSICS_SRC)")
 
 peers-clean:
 	rm -rf experiments/runs/peers build/peers
