@@ -47,7 +47,9 @@ def case(until: float, wall: str = "dynamic", **wall_params):
 
 
 def p_rms(z: np.ndarray, p: np.ndarray, depth: float) -> float:
-    return float(np.sqrt(np.mean((p - RHO0 * G * (depth - z)) ** 2)) / (RHO0 * G * depth))
+    """the case's own score (sphwall.builtin3d, score_still_tank_3d), over the whole fluid"""
+    from sphwall.scores import hydrostatic_errors
+    return hydrostatic_errors(z, p, np.zeros(len(z), bool), RHO0, G, depth)[0]
 
 
 def solid_lattice(size: tuple, wall_height: float, d0: float, layers: int) -> np.ndarray:
@@ -89,12 +91,10 @@ def read_scores(folder: Path, info: dict) -> list[dict]:
     """p_rms of each Part file (excluded particles are missing from it: `fluid` counts those left)."""
     rows = []
     for f in sorted((folder / "out" / "data").glob("Part_[0-9][0-9][0-9][0-9].bi4")):
-        part = next(i for i in jbd.read(f, "JPartDataBi4").items if i.name.startswith("PART_"))
-        pos = part.get_array("Posd") if "Posd" in part.arrays else part.get_array("Pos").astype(float)
-        fl = part.get_array("Idp").astype(np.int64) >= info["boundary"]
-        p = info["B"] * ((part.get_array("Rhop").astype(float)[fl] / RHO0) ** GAMMA - 1.0)
-        rows.append({"t": float(part.value("TimeStep")), "p_rms": p_rms(pos[fl, 2], p, info["depth"]),
-                     "fluid": int(fl.sum())})
+        part = dsph.read_part(f)
+        fl = part["idp"] >= info["boundary"]
+        p = part["B"] * ((part["rho"][fl] / part["rho0"]) ** part["gamma"] - 1.0)
+        rows.append({"t": part["t"], "p_rms": p_rms(part["z"][fl], p, info["depth"]), "fluid": int(fl.sum())})
     return rows
 
 
