@@ -80,8 +80,10 @@ asan-py: setup
 # them in a few (threads_bitwise_3d runs every 3D code path under valgrind).
 # wall_integral_rect_of_quadrature too: its reference is long-double quadrature,
 # which valgrind computes in double (its bound is that precision's); ASan runs it.
+# repulsive_eps_z_none_settles: 4 s of a 2D tank (some 6 minutes under valgrind), on
+# the code paths repulsive_potential_gives_force runs there too.
 VG_BUILD    := build/valgrind
-VALGRIND_SKIP ?= still_tank_every_method still_tank_3d wall_integral_rect_of_quadrature
+VALGRIND_SKIP ?= still_tank_every_method still_tank_3d wall_integral_rect_of_quadrature repulsive_eps_z_none_settles
 C_TESTS     := $(shell sed -n 's/^ *X.\([a-z_0-9]*\),.*/\1/p' libsph/tests/test_main.c)
 VG_TESTS    := $(filter-out $(VALGRIND_SKIP),$(C_TESTS))
 

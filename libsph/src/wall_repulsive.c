@@ -24,7 +24,12 @@
  *    above the lowest wall particle, e = |1 - z_b/h_SWL|, h_SWL the initial
  *    height of the highest fluid particle above it: 1 if e > 0.98 (the floor),
  *    else 0.02 + u_b^2/(2 |g| h_SWL) when the fluid particle is above h_SWL,
- *    else 0.02 + e + u_b^2/(2 |g| h_SWL), u_b the wall's velocity.
+ *    else 0.02 + e + u_b^2/(2 |g| h_SWL), u_b the wall's velocity;
+ *  - none: 1 at every height (Monaghan & Kos's force without its depth factor). Either scaled form makes the force
+ *    along a side wall's normal grow with depth, a field with a curl: a circulation down the wall
+ *    and up the middle gains energy each turn (docs/method.md, the still tanks). Unscaled, the
+ *    force over a flat sheet (its weights summing to 1) is minus the gradient of the potential
+ *    below, and the approach term eps(u_n) only takes energy out.
  * A takes the fluid particle's own sound speed (SPHysics' cs(i)), which is c
  * for Eq. 7 and c (rho/rho0)^((gamma - 1)/2) for Tait.
  * `scale` = swl divides A by beta^2 (and the receding term by beta) with
@@ -89,7 +94,7 @@ typedef struct repulsive_params {
     int drag;       /* DRAG_*: how the Verlet step takes the receding drag */
 } repulsive_params;
 
-enum { EPS_Z_FLUID, EPS_Z_WALL };
+enum { EPS_Z_FLUID, EPS_Z_WALL, EPS_Z_NONE };
 enum { SCALE_SOUND, SCALE_SWL };
 enum { DRAG_EXPLICIT, DRAG_IMPLICIT };
 
@@ -114,9 +119,10 @@ static const sph_wall_param params[] = {
     {{"receding", SPH_PARAM_FLAG, REP_RECEDING, 0, 1, 0, "", "",
       "a receding particle feels A - c u_n sqrt(coef/0.01) / h (SPHysics monaghanBC), attractive past 0.01 c / beta"},
      offsetof(repulsive_params, receding)},
-    {{"eps_z", SPH_PARAM_CHOICE, EPS_Z_FLUID, 0, 1, 0, "", "fluid|wall",
-      "eps(z) from the fluid particle's depth below the still-water level (fluid) or from the wall particle's height "
-      "as SPHysics 2D's monaghanBC (wall)"},
+    /* none: Monaghan & Kos's force without its depth factor, the one form with a potential (docs/method.md) */
+    {{"eps_z", SPH_PARAM_CHOICE, EPS_Z_FLUID, 0, 2, 0, "", "fluid|wall|none",
+      "eps(z) from the fluid particle's depth below the still-water level (fluid), from the wall particle's height "
+      "as SPHysics 2D's monaghanBC (wall), or 1 at every height (none: a conservative force)"},
      offsetof(repulsive_params, eps_z)},
     /* SPHysics 2D getdata_2D.f (beta_coef = coef/10), monaghanBC_2D.f (App ... one_over_beta_coef2) */
     {{"scale", SPH_PARAM_CHOICE, SCALE_SOUND, 0, 1, 0, "", "sound|swl",
@@ -220,9 +226,11 @@ static void destroy(sph_world *w)
     w->wall_state = NULL;
 }
 
-/* eps(z), eps_z = fluid: from the fluid particle's depth below the initial still-water level */
-static inline double eps_z(const repulsive_state *rs, double y)
+/* eps(z), eps_z = fluid: from the fluid particle's depth below the initial still-water level;
+ * eps_z = none: 1 */
+static inline double eps_z(const repulsive_state *rs, const repulsive_params *pm, double y)
 {
+    if (pm->eps_z == EPS_Z_NONE) return 1.0;
     const double z = y - rs->surface;
     return z >= 0.0 ? 0.02 : (-z <= rs->depth ? -z / rs->depth + 0.02 : 1.0);
 }
@@ -278,7 +286,7 @@ static void add_rates(sph_world *w)
     for (int i = 0; i < nf; i++) {
         const cell_block b = block_of(g, i);
         double sxx = 0.0, sxy = 0.0, syy = 0.0;
-        const double ez = eps_z(rs, y[i]);
+        const double ez = eps_z(rs, pm, y[i]);
         const double ci = sph_eos_sound_speed(w, w->rho[i]); /* SPHysics' cs(i) */
         const double A = pm->coef * ci * ci * ib2 / h, B = pm->receding ? ci * inv_beta / h : 0.0;
         double sax = 0.0, say = 0.0;
@@ -371,7 +379,7 @@ static double energy(const sph_world *w)
     double total = 0.0;
     for (int i = 0; i < nf; i++) {
         const cell_block b = block_of(&g, i);
-        const double ez = eps_z(rs, y[i]), ci = sph_eos_sound_speed(w, w->rho[i]);
+        const double ez = eps_z(rs, pm, y[i]), ci = sph_eos_sound_speed(w, w->rho[i]);
         const double A2h = pm->coef * ci * ci * rs->inv_beta * rs->inv_beta / h * 2.0 * h;
         double phi = 0.0;
         for (int yy = b.y0; yy <= b.y1; yy++) {
@@ -533,7 +541,7 @@ static void add_rates3(sph_world *w)
             continue;
         }
         const double zi = height3(rs->up, pi3);
-        const double ez = eps_z(rs, zi);
+        const double ez = eps_z(rs, pm, zi);
         const double ci = sph_eos_sound_speed(w, w->rho[i]); /* SPHysics' cs(i) */
         const double A = pm->coef * ci * ci * ib2 / h, B = pm->receding ? ci * inv_beta / h : 0.0;
         double sa[3] = {0.0, 0.0, 0.0}, k6[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}; /* K: xx xy yy xz yz zz */
@@ -637,7 +645,7 @@ static double energy3(const sph_world *w)
     for (int i = 0; i < nf; i++) {
         const double pi3[3] = {pos[0][i], pos[1][i], pos[2][i]};
         const double zi = height3(rs->up, pi3);
-        const double ez = eps_z(rs, zi), ci = sph_eos_sound_speed(w, w->rho[i]);
+        const double ez = eps_z(rs, pm, zi), ci = sph_eos_sound_speed(w, w->rho[i]);
         const double A2h = pm->coef * ci * ci * rs->inv_beta * rs->inv_beta / h * 2.0 * h;
         double phi = 0.0;
         const cell_block3 b = block_of3(&g, i);

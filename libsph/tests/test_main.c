@@ -60,6 +60,7 @@ const char *test_current = "";
     X(kernel_wendland_adami_sums, 0)    \
     X(repulsive_potential_gives_force, 0) \
     X(repulsive_eps_z_sphysics, 0)      \
+    X(repulsive_eps_z_none_settles, 0)  \
     X(repulsive_scale_swl, 0)           \
     X(repulsive_implicit_drag, 0)       \
     X(repulsive_3d_lattice, 0)          \

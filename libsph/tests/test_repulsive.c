@@ -3,6 +3,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "cases.h"
 #include "internal.h"
 #include "test.h"
 
@@ -29,10 +30,10 @@ void test_repulsive_potential_gives_force(void)
     def.wall_params = wall_form;
     def.n_wall_params = 1;
     double worst = 0.0, largest = 0.0;
-    for (int form = 0; form < 4; form++)
+    for (int form = 0; form < 6; form++)
     for (double x = 0.2 * d0; x < 3.0 * d0; x += 0.137 * d0) {
-        wall_form[0].value = form & 1; /* fluid, wall */
-        def.eos = form & 2 ? SPH_EOS_TAIT : SPH_EOS_LINEAR;
+        wall_form[0].value = form % 3; /* fluid, wall, none */
+        def.eos = form >= 3 ? SPH_EOS_TAIT : SPH_EOS_LINEAR;
         pos[0] = x;
         sph_world *w = NULL;
         REQUIRE(sph_world_create(&def, &w) == SPH_OK, "create: %s", sph_world_message(w));
@@ -300,4 +301,39 @@ void test_repulsive_3d_lattice(void)
     CHECK(worst < 1e-9 * largest, "a_z is off A (1-q)/sqrt(q) eps by %.3g (of %.3g)", worst, largest);
     CHECK(worst_side < 1e-9 * largest, "a floor pushes sideways: %.3g (of %.3g)", worst_side, largest);
     CHECK(worst_slope < 1e-5 * mass * largest, "the 3D potential's slope is off the force by %.3g N", worst_slope);
+}
+
+/* eps(z) scaled with depth (eps_z = fluid, the default) makes the force along a side wall's
+ * normal grow downwards: a field with a curl, which feeds a circulation in a still tank, whose
+ * kinetic energy then grows; unscaled (none) it has a potential and the energy decays. The
+ * still tank of test_still_tank.c (40 x 20, d0 = 5 mm, hydrostatic start), kinetic energy at
+ * 1 s and 2 s. */
+void test_repulsive_eps_z_none_settles(void)
+{
+    double ratio[2];
+    for (int k = 0; k < 2; k++) {
+        test_tank t;
+        test_tank_init(&t, 40, 20, 0.005);
+        t.def.wall_method = "repulsive";
+        sph_param_value form[1] = {{"eps_z", k ? 2.0 : 0.0}}; /* fluid, none */
+        t.def.wall_params = form;
+        t.def.n_wall_params = 1;
+        sph_world *w = test_create(&t.def);
+        double ke[2] = {NAN, NAN};
+        for (int s = 0; w && s < 2; s++) {
+            const sph_status st = sph_world_advance(w, 1.0 + s, 0);
+            CHECK(st == SPH_OK, "eps_z = %s: %s", k ? "none" : "fluid", sph_world_message(w));
+            sph_diagnostics dg;
+            sph_world_diagnostics(w, &dg);
+            ke[s] = dg.kinetic;
+        }
+        ratio[k] = ke[1] / ke[0];
+        MEASURED("eps_z = %s: kinetic energy %.4g J/m at 1 s, %.4g at 2 s", k ? "none" : "fluid", ke[0], ke[1]);
+        sph_world_destroy(w);
+        test_tank_free(&t);
+    }
+    /* measured: fluid 1.88 (0.0317 -> 0.0598 J/m), none 0.30 (0.0135 -> 0.0040); bounds halfway in
+     * log between each and 1 */
+    CHECK(ratio[0] > 1.4, "eps_z = fluid: the energy should grow from 1 to 2 s, ratio %.3g", ratio[0]);
+    CHECK(ratio[1] < 0.55, "eps_z = none: the energy should decay from 1 to 2 s, ratio %.3g", ratio[1]);
 }
