@@ -5,16 +5,6 @@
 
 #include "pair.h"
 
-/* the row loops' share of the work: this thread's number and the team's size */
-#ifdef _OPENMP
-#include <omp.h>
-static inline int thread_num(void) { return omp_get_thread_num(); }
-static inline int thread_count(void) { return omp_get_num_threads(); }
-#else
-static inline int thread_num(void) { return 0; }
-static inline int thread_count(void) { return 1; }
-#endif
-
 /* f'(q)/q of the kernel, F = fr_scale times it (pair.h, sph_pair_F), in the
  * lanes' form: 1/q given, Wendland's needs none; `kern` is a constant at
  * each call site, so no select is left in the loops. */

@@ -180,13 +180,19 @@ sph_status sph_grid_build(sph_grid *g, int dim, const double *const pos[SPH_MAX_
 {
     const int total = (int)lattice(g, dim, lo, hi, cell, n);
     if (reserve(g, total, n)) return SPH_ERR_NOMEM;
-    /* c = (z nc_y + y) nc_x + x, one axis a pass (each pass vectorises) */
+    /* c = (z nc_y + y) nc_x + x, one axis a pass (each pass vectorises), in one parallel region:
+     * each thread makes every pass over its own share, so no pass waits for the last */
     int *cell_of = g->cell_of;
-    for (int d = dim - 1; d >= 0; d--) {
-        const double *x = pos[d];
-        const int first = d == dim - 1, nc = g->ncell[d];
-#pragma omp parallel for simd schedule(static) num_threads(threads)
-        for (int i = 0; i < n; i++) cell_of[i] = (first ? 0 : cell_of[i] * nc) + sph_grid_coord(g, d, x[i]);
+#pragma omp parallel num_threads(threads)
+    {
+        int i0, i1;
+        thread_range(n, &i0, &i1);
+        for (int d = dim - 1; d >= 0; d--) {
+            const double *x = pos[d];
+            const int first = d == dim - 1, nc = g->ncell[d];
+#pragma omp simd
+            for (int i = i0; i < i1; i++) cell_of[i] = (first ? 0 : cell_of[i] * nc) + sph_grid_coord(g, d, x[i]);
+        }
     }
     sort_by_cell(g, n);
     return SPH_OK;

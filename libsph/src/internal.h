@@ -10,6 +10,24 @@
 #define SPH_PI 3.14159265358979323846
 #define SPH_MSG_LEN 512
 
+/* a parallel region's share of the work: this thread's number and the team's size */
+#ifdef _OPENMP
+#include <omp.h>
+static inline int thread_num(void) { return omp_get_thread_num(); }
+static inline int thread_count(void) { return omp_get_num_threads(); }
+#else
+static inline int thread_num(void) { return 0; }
+static inline int thread_count(void) { return 1; }
+#endif
+
+/* [*i0, *i1): this thread's contiguous, near-equal share of [0, n) */
+static inline void thread_range(int n, int *i0, int *i1)
+{
+    const int t = thread_num(), nt = thread_count();
+    *i0 = (int)((long long)n * t / nt);
+    *i1 = (int)((long long)n * (t + 1) / nt);
+}
+
 /* Cell list over a box, cell size >= 2h (neighbours lie in the 3^dim block).
  * The cells are those of a lattice from lo (cell k along axis d spans
  * lo + [k, k + 1) / inv_cell), the ncell[d] of them from org[d] on: the whole

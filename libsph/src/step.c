@@ -68,17 +68,28 @@ static void lap(sph_world *w, sph_stage s, double *t0)
  * or everything outside, give the domain (the checks report them). */
 void sph_particle_box(const sph_world *w, double lo[SPH_MAX_DIM], double hi[SPH_MAX_DIM])
 {
-    const int n = sph_entry_count(w); /* the periodic images too */
-    for (int d = 0; d < w->dim; d++) {
-        const double *x = w->pos[d];
-        double a = INFINITY, b = -INFINITY;
-#pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : a) reduction(max : b)
-        for (int i = 0; i < n; i++) {
-            a = x[i] < a ? x[i] : a;
-            b = x[i] > b ? x[i] : b;
+    const int n = sph_entry_count(w), dim = w->dim; /* the periodic images too */
+    double a[SPH_MAX_DIM] = {INFINITY, INFINITY, INFINITY}, b[SPH_MAX_DIM] = {-INFINITY, -INFINITY, -INFINITY};
+    /* one region for every axis, each thread over its share (a minimum is exact in any order) */
+#pragma omp parallel num_threads(w->n_threads) reduction(min : a[:SPH_MAX_DIM]) reduction(max : b[:SPH_MAX_DIM])
+    {
+        int i0, i1;
+        thread_range(n, &i0, &i1);
+        for (int d = 0; d < dim; d++) {
+            const double *x = w->pos[d];
+            double ad = INFINITY, bd = -INFINITY;
+#pragma omp simd reduction(min : ad) reduction(max : bd)
+            for (int i = i0; i < i1; i++) {
+                ad = x[i] < ad ? x[i] : ad;
+                bd = x[i] > bd ? x[i] : bd;
+            }
+            a[d] = ad < a[d] ? ad : a[d];
+            b[d] = bd > b[d] ? bd : b[d];
         }
-        lo[d] = fmax(a - 2.0 * w->h, w->domain_lo[d]);
-        hi[d] = fmin(b + 2.0 * w->h, w->domain_hi[d]);
+    }
+    for (int d = 0; d < dim; d++) {
+        lo[d] = fmax(a[d] - 2.0 * w->h, w->domain_lo[d]);
+        hi[d] = fmin(b[d] + 2.0 * w->h, w->domain_hi[d]);
         if (!(hi[d] > lo[d])) { /* NaN positions, or everything outside: the checks report it */
             lo[d] = w->domain_lo[d];
             hi[d] = w->domain_hi[d];
@@ -412,39 +423,52 @@ const char *sph_loss_name(int loss)
 
 const char *sph_loss_doc(int loss) { return sph_loss_name(loss) ? loss_docs[loss] : NULL; }
 
-/* After an update: the first fluid particle (lowest index, so the message
- * does not depend on the threads) that is not finite, left the domain, or
- * crossed a wall (w->loss) stops the run. */
-static sph_status check_state(sph_world *w, double t_new)
+/* The quick test on fluid particles [i0, i1): sane (finite, inside the
+ * domain) and in front of every wall's line by more than `allowed`. The first
+ * that fails it, or `none`: one vectorised pass for sanity and one a wall. */
+static int first_suspect(const sph_world *w, int i0, int i1, double allowed, int none)
 {
-    const int nf = w->n_fluid;
-    const double *x = w->pos[0], *y = w->pos[1];
-    /* the quick test: sane (finite, inside the domain) and in front of every
-     * wall's line; the first particle that fails it is a suspect. One
-     * vectorised pass for sanity and one a wall. */
-    int bad = nf;
-    const double *rho = w->rho;
-#pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
-    for (int i = 0; i < nf; i++) bad = !(isfinite(sph_eos_pressure(w, rho[i])) & (rho[i] > 0.0)) && i < bad ? i : bad;
+    const double *x = w->pos[0], *y = w->pos[1], *rho = w->rho;
+    int bad = none;
+#pragma omp simd reduction(min : bad)
+    for (int i = i0; i < i1; i++) bad = !(isfinite(sph_eos_pressure(w, rho[i])) & (rho[i] > 0.0)) && i < bad ? i : bad;
     for (int d = 0; d < w->dim; d++) {
         const double *xd = w->pos[d], *vd = w->vel[d], lo = w->domain_lo[d], hi = w->domain_hi[d];
-#pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
-        for (int i = 0; i < nf; i++)
+#pragma omp simd reduction(min : bad)
+        for (int i = i0; i < i1; i++)
             bad = !(isfinite(xd[i]) & isfinite(vd[i]) & (xd[i] >= lo) & (xd[i] <= hi)) && i < bad ? i : bad;
     }
-    const double allowed = sph_loss_depth(w); /* behind a line by less is not lost */
     for (int k = 0; k < w->n_walls; k++) {
         const double ax = w->walls[k].a[0], ay = w->walls[k].a[1];
         const double nx = w->walls[k].normal[0], ny = w->walls[k].normal[1];
         if (w->dim == 3) {
             const double *z = w->pos[2], az = w->walls[k].a[2], nz = w->walls[k].normal[2];
-#pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
-            for (int i = 0; i < nf; i++)
+#pragma omp simd reduction(min : bad)
+            for (int i = i0; i < i1; i++)
                 bad = !((x[i] - ax) * nx + (y[i] - ay) * ny + (z[i] - az) * nz > -allowed) && i < bad ? i : bad;
             continue;
         }
-#pragma omp parallel for simd schedule(static) num_threads(w->n_threads) reduction(min : bad)
-        for (int i = 0; i < nf; i++) bad = !((x[i] - ax) * nx + (y[i] - ay) * ny > -allowed) && i < bad ? i : bad;
+#pragma omp simd reduction(min : bad)
+        for (int i = i0; i < i1; i++) bad = !((x[i] - ax) * nx + (y[i] - ay) * ny > -allowed) && i < bad ? i : bad;
+    }
+    return bad;
+}
+
+/* After an update: the first fluid particle (lowest index, so the message
+ * does not depend on the threads) that is not finite, left the domain, or
+ * crossed a wall (w->loss) stops the run. The quick test runs in one parallel
+ * region, each thread over its share: a region per pass cost a thread wake-up
+ * each (tens of microseconds with a passive wait on a VM), more than the passes. */
+static sph_status check_state(sph_world *w, double t_new)
+{
+    const int nf = w->n_fluid;
+    const double allowed = sph_loss_depth(w); /* behind a line by less is not lost */
+    int bad = nf;
+#pragma omp parallel num_threads(w->n_threads) reduction(min : bad)
+    {
+        int i0, i1;
+        thread_range(nf, &i0, &i1);
+        bad = first_suspect(w, i0, i1, allowed, nf);
     }
     if (bad == nf) return SPH_OK;
     /* from the first suspect on, the exact test: behind a wall's line is not
@@ -507,10 +531,13 @@ static void verlet_update(sph_world *w, double dt)
     const int n = w->n, nf = w->n_fluid, dim = w->dim;
     const int euler = !w->have_history || w->step % w->verlet_euler_every == 0;
     const double f = euler ? 1.0 : 2.0, hdt2 = 0.5 * dt * dt;
+    /* one parallel region for every component (each i touches only its own
+     * entries, so the loops need no barrier between them) */
+#pragma omp parallel num_threads(w->n_threads)
     for (int d = 0; d < dim; d++) {
         double *x = w->pos[d], *v = w->vel[d], *vo = w->vel_old[d];
         const double *a = w->rates.acc[d], *xs = w->rates.xsph[d];
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
+#pragma omp for schedule(static) nowait
         for (int i = 0; i < nf; i++) {
             const double v_now = v[i];
             x[i] += dt * (v_now + xs[i]) + hdt2 * a[i];
@@ -543,21 +570,24 @@ static sph_status half_step(sph_world *w, double dt)
 {
     const int n = w->n, nf = w->n_fluid, dim = w->dim;
     const double half = 0.5 * dt;
-    for (int d = 0; d < dim; d++) {
-        double *x = w->pos[d], *v = w->vel[d], *vo = w->vel_old[d], *xo = w->pos_old[d];
-        const double *a = w->rates.acc[d], *xs = w->rates.xsph[d];
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-        for (int i = 0; i < nf; i++) {
-            xo[i] = x[i];
-            vo[i] = v[i];
-            x[i] += half * (v[i] + xs[i]);
-            v[i] += half * a[i];
+#pragma omp parallel num_threads(w->n_threads) /* one region, no barriers: as in verlet_update */
+    {
+        for (int d = 0; d < dim; d++) {
+            double *x = w->pos[d], *v = w->vel[d], *vo = w->vel_old[d], *xo = w->pos_old[d];
+            const double *a = w->rates.acc[d], *xs = w->rates.xsph[d];
+#pragma omp for schedule(static) nowait
+            for (int i = 0; i < nf; i++) {
+                xo[i] = x[i];
+                vo[i] = v[i];
+                x[i] += half * (v[i] + xs[i]);
+                v[i] += half * a[i];
+            }
         }
-    }
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int i = 0; i < n; i++) {
-        w->rho_old[i] = w->rho[i];
-        w->rho[i] += half * w->rates.drho[i];
+#pragma omp for schedule(static) nowait
+        for (int i = 0; i < n; i++) {
+            w->rho_old[i] = w->rho[i];
+            w->rho[i] += half * w->rates.drho[i];
+        }
     }
     w->in_substep = 1;
     sph_status st = compute_rates_at(w, w->time + half);
@@ -575,21 +605,24 @@ static sph_status pc_update(sph_world *w, double dt)
     const double half = 0.5 * dt;
     sph_status st = half_step(w, dt);
     if (st) return st;
-    for (int d = 0; d < dim; d++) {
-        double *x = w->pos[d], *v = w->vel[d];
-        const double *vo = w->vel_old[d], *xo = w->pos_old[d], *a = w->rates.acc[d], *xs = w->rates.xsph[d];
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-        for (int i = 0; i < nf; i++) {
-            const double vh = vo[i] + half * a[i];
-            const double xh = xo[i] + half * (vh + xs[i]);
-            v[i] = 2.0 * vh - vo[i];
-            x[i] = 2.0 * xh - xo[i];
+#pragma omp parallel num_threads(w->n_threads) /* one region, no barriers: as in verlet_update */
+    {
+        for (int d = 0; d < dim; d++) {
+            double *x = w->pos[d], *v = w->vel[d];
+            const double *vo = w->vel_old[d], *xo = w->pos_old[d], *a = w->rates.acc[d], *xs = w->rates.xsph[d];
+#pragma omp for schedule(static) nowait
+            for (int i = 0; i < nf; i++) {
+                const double vh = vo[i] + half * a[i];
+                const double xh = xo[i] + half * (vh + xs[i]);
+                v[i] = 2.0 * vh - vo[i];
+                x[i] = 2.0 * xh - xo[i];
+            }
         }
-    }
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int i = 0; i < n; i++) {
-        const double rh = w->rho_old[i] + half * w->rates.drho[i];
-        w->rho[i] = 2.0 * rh - w->rho_old[i];
+#pragma omp for schedule(static) nowait
+        for (int i = 0; i < n; i++) {
+            const double rh = w->rho_old[i] + half * w->rates.drho[i];
+            w->rho[i] = 2.0 * rh - w->rho_old[i];
+        }
     }
     w->have_history = 0; /* the PC step needs no history; a switch to Verlet starts with Euler */
     return SPH_OK;
@@ -611,20 +644,23 @@ static sph_status symplectic_update(sph_world *w, double dt)
     const double half = 0.5 * dt;
     sph_status st = half_step(w, dt);
     if (st) return st;
-    for (int d = 0; d < dim; d++) {
-        double *x = w->pos[d], *v = w->vel[d];
-        const double *vo = w->vel_old[d], *xo = w->pos_old[d], *a = w->rates.acc[d], *xs = w->rates.xsph[d];
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-        for (int i = 0; i < nf; i++) {
-            const double v_new = vo[i] + dt * a[i];
-            x[i] = xo[i] + half * (vo[i] + v_new) + dt * xs[i];
-            v[i] = v_new;
+#pragma omp parallel num_threads(w->n_threads) /* one region, no barriers: as in verlet_update */
+    {
+        for (int d = 0; d < dim; d++) {
+            double *x = w->pos[d], *v = w->vel[d];
+            const double *vo = w->vel_old[d], *xo = w->pos_old[d], *a = w->rates.acc[d], *xs = w->rates.xsph[d];
+#pragma omp for schedule(static) nowait
+            for (int i = 0; i < nf; i++) {
+                const double v_new = vo[i] + dt * a[i];
+                x[i] = xo[i] + half * (vo[i] + v_new) + dt * xs[i];
+                v[i] = v_new;
+            }
         }
-    }
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int i = 0; i < n; i++) {
-        const double e = -dt * w->rates.drho[i] / w->rho[i];
-        w->rho[i] = w->rho_old[i] * (2.0 - e) / (2.0 + e);
+#pragma omp for schedule(static) nowait
+        for (int i = 0; i < n; i++) {
+            const double e = -dt * w->rates.drho[i] / w->rho[i];
+            w->rho[i] = w->rho_old[i] * (2.0 - e) / (2.0 + e);
+        }
     }
     w->have_history = 0; /* needs no history; a switch to Verlet starts with Euler */
     return SPH_OK;
