@@ -531,35 +531,38 @@ static void verlet_update(sph_world *w, double dt)
     const int n = w->n, nf = w->n_fluid, dim = w->dim;
     const int euler = !w->have_history || w->step % w->verlet_euler_every == 0;
     const double f = euler ? 1.0 : 2.0, hdt2 = 0.5 * dt * dt;
-    /* one parallel region for every component (each i touches only its own
-     * entries, so the loops need no barrier between them) */
-#pragma omp parallel num_threads(w->n_threads)
-    for (int d = 0; d < dim; d++) {
-        double *x = w->pos[d], *v = w->vel[d], *vo = w->vel_old[d];
-        const double *a = w->rates.acc[d], *xs = w->rates.xsph[d];
-#pragma omp for schedule(static) nowait
-        for (int i = 0; i < nf; i++) {
-            const double v_now = v[i];
-            x[i] += dt * (v_now + xs[i]) + hdt2 * a[i];
-            v[i] = (euler ? v_now : vo[i]) + f * dt * a[i];
-            vo[i] = v_now;
-        }
-    }
-    if (w->wall->verlet_implicit) w->wall->verlet_implicit(w, dt, euler);
     double *rho = w->rho, *ro = w->rho_old;
     const double *drho = w->rates.drho, *diag = w->rates.diff_diag;
     const int dufort = w->verlet_dufort_frankel && !euler;
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int i = 0; i < n; i++) {
-        const double r_now = rho[i];
-        if (dufort) {
-            const double s = dt * diag[i]; /* <= 0 */
-            rho[i] = (ro[i] * (1.0 + s) + 2.0 * dt * (drho[i] - diag[i] * r_now)) / (1.0 - s);
-        } else {
-            rho[i] = (euler ? r_now : ro[i]) + f * dt * drho[i];
+    /* one parallel region for every component and the density (each i touches
+     * only its own entries, so the loops need no barrier between them) */
+#pragma omp parallel num_threads(w->n_threads)
+    {
+        for (int d = 0; d < dim; d++) {
+            double *x = w->pos[d], *v = w->vel[d], *vo = w->vel_old[d];
+            const double *a = w->rates.acc[d], *xs = w->rates.xsph[d];
+#pragma omp for schedule(static) nowait
+            for (int i = 0; i < nf; i++) {
+                const double v_now = v[i];
+                x[i] += dt * (v_now + xs[i]) + hdt2 * a[i];
+                v[i] = (euler ? v_now : vo[i]) + f * dt * a[i];
+                vo[i] = v_now;
+            }
         }
-        ro[i] = r_now;
+#pragma omp for schedule(static) nowait
+        for (int i = 0; i < n; i++) {
+            const double r_now = rho[i];
+            if (dufort) {
+                const double s = dt * diag[i]; /* <= 0 */
+                rho[i] = (ro[i] * (1.0 + s) + 2.0 * dt * (drho[i] - diag[i] * r_now)) / (1.0 - s);
+            } else {
+                rho[i] = (euler ? r_now : ro[i]) + f * dt * drho[i];
+            }
+            ro[i] = r_now;
+        }
     }
+    /* after the explicit update; it reads no density */
+    if (w->wall->verlet_implicit) w->wall->verlet_implicit(w, dt, euler);
     w->have_history = 1;
 }
 
