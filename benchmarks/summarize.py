@@ -87,6 +87,16 @@ def methods_of(bench: Bench) -> list[str]:
 # -- the sections ----------------------------------------------------------------------
 
 
+def cpu_line(mi: dict) -> str:
+    """Model, cores, x86 family/model and widest vector ISA: the VM's model name alone ("AMD EPYC") does not
+    tell one host generation from the next, and the fluid loop's speed follows the vector width."""
+    s, cpu = mi.get("sphwall", {}), mi.get("cpu", {})
+    flags = set(cpu.get("flags", []))
+    isa = "AVX-512" if "avx512f" in flags else "AVX2" if "avx2" in flags else "no AVX2"
+    return (f"{s.get('cpu_model', '?')}, {s.get('cpus', '?')} cores, family {cpu.get('family', '?')} model "
+            f"{cpu.get('model', '?')}, {isa} ({cpu.get('hz_advertised_friendly', '?')} advertised)")
+
+
 def header(bench: Bench) -> str:
     mi = bench.d["machine_info"]
     s = mi.get("sphwall", {})
@@ -102,8 +112,7 @@ def header(bench: Bench) -> str:
         table(["", ""], [
             ["date (UTC)", s.get("date", bench.d.get("datetime", "?"))],
             ["commit", commit],
-            ["CPU", f"{s.get('cpu_model', '?')}, {s.get('cpus', '?')} cores "
-                    f"({mi.get('cpu', {}).get('hz_advertised_friendly', '?')} advertised)"],
+            ["CPU", cpu_line(mi)],
             ["threads", "1 and 2 (each world's n_threads); OMP settings: "
                         + (", ".join(f"{k}={v}" for k, v in s.get("omp_env", {}).items()) or "defaults")],
             ["extension", f"`{Path(s.get('extension', '?')).name}` (sphwall {s.get('sphwall_version', '?')})"],
@@ -512,10 +521,19 @@ def efficiency_section(bench: Bench, methods: list[str]) -> str:
               " (best runs)")
         p1, p2 = bench.one("c-driver", threads=1, wait="passive"), bench.one("c-driver", threads=2, wait="passive")
         if p1 and p2:
-            cl += (f"; with `OMP_WAIT_POLICY=passive`: "
-                   f"{p2['extra_info']['best_particle_steps_per_second'] / (2 * p1['extra_info']['best_particle_steps_per_second']):.2f}. "
-                   "On a shared machine the spinning of GOMP's default wait costs the second thread most of its "
-                   "time; `OMP_WAIT_POLICY=passive make bench` runs the whole suite that way")
+            e_default = (c2['extra_info']['best_particle_steps_per_second']
+                         / (2 * c1['extra_info']['best_particle_steps_per_second']))
+            e_passive = (p2['extra_info']['best_particle_steps_per_second']
+                         / (2 * p1['extra_info']['best_particle_steps_per_second']))
+            cl += f"; with `OMP_WAIT_POLICY=passive`: {e_passive:.2f}. "
+            cl += ("Here the passive wait wins: on a shared machine the spinning of GOMP's default wait costs the "
+                   "second thread most of its time; `OMP_WAIT_POLICY=passive make bench` runs the whole suite that way"
+                   if e_passive > e_default else
+                   "Here the default wait wins: a passive wait puts the other thread to sleep at the end of every "
+                   "parallel region, and waking it costs more than a short region's work (about 60 us a region "
+                   "on the 2-core VM of 2026-12-25, against 5 us spinning); on a machine whose cores other work "
+                   "keeps busy the spinning costs more, and `OMP_WAIT_POLICY=passive make bench` runs the suite "
+                   "that way")
         cl += "."
     return "\n".join([
         "## Parallel efficiency (1 and 2 threads)",
