@@ -530,8 +530,8 @@ def efficiency_section(bench: Bench, methods: list[str]) -> str:
                    "second thread most of its time; `OMP_WAIT_POLICY=passive make bench` runs the whole suite that way"
                    if e_passive > e_default else
                    "Here the default wait wins: a passive wait puts the other thread to sleep at the end of every "
-                   "parallel region, and waking it costs more than a short region's work (about 60 us a region "
-                   "on the 2-core VM of 2026-12-25, against 5 us spinning); on a machine whose cores other work "
+                   "parallel region, and waking it costs more than a short region's work (docs/hardening.md, L7, "
+                   "has a measurement); on a machine whose cores other work "
                    "keeps busy the spinning costs more, and `OMP_WAIT_POLICY=passive make bench` runs the suite "
                    "that way")
         cl += "."

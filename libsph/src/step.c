@@ -83,8 +83,8 @@ void sph_particle_box(const sph_world *w, double lo[SPH_MAX_DIM], double hi[SPH_
                 ad = x[i] < ad ? x[i] : ad;
                 bd = x[i] > bd ? x[i] : bd;
             }
-            a[d] = ad < a[d] ? ad : a[d];
-            b[d] = bd > b[d] ? bd : b[d];
+            a[d] = ad; /* this thread's private copy, each axis set once */
+            b[d] = bd;
         }
     }
     for (int d = 0; d < dim; d++) {
