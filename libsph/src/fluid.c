@@ -428,9 +428,9 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
         }                                                                                                   \
     }
 /* the momentum and continuity pairs of one viscosity and kernel */
-#define FLUID_LOOP(MODEL, KERN, FORMS)                                                                            \
-    ROW_LOOP(fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, KERN, FORMS, 0, 0, diff, hgx, hgy, 0.0, mass, &visc_max, \
-                              &pairs))
+#define FLUID_LOOP(MODEL, KERN, FORMS, DIFFUSE)                                                                   \
+    ROW_LOOP(fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, KERN, FORMS, DIFFUSE, 0, 0, diff, hgx, hgy, 0.0, mass, \
+                              &visc_max, &pairs))
 
 /* SPS on the fast path: the velocity gradients by strain_pairs_half, then
  * each fluid entry's tau (pair.h, sph_sps_tau, as sps_stress) into the packed columns,
@@ -523,9 +523,9 @@ void sph_fluid_rates(sph_world *w)
     double visc_max = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS ? sps_stress_packed(w, &k) : 0.0;
     long pairs = 0;
     if (forms)
-        FLUID_LOOPS(1)
+        FLUID_LOOPS(1, diff)
     else
-        FLUID_LOOPS(0)
+        FLUID_LOOPS(0, diff)
     /* back to particle order */
     double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho, *dd = w->rates.diff_diag;
     const int *idx = g->index;

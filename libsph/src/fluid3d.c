@@ -398,7 +398,7 @@ enum { PASS_RATES, PASS_STRAIN };
  * columns (packed_tau_columns). `pass` and the rest but the data are constants at each call site. */
 static SPH_ALWAYS_INLINE void pairs_gathered3(gathered3 *gb, const sph_pair_consts *k, const sph_packed *pk, int ps,
                                               const int *rb, const int *re, int nrun, int pass, int model, int kern,
-                                              int forms, double diff, const double hgv[3], double mass,
+                                              int forms, int diffuse, double diff, const double hgv[3], double mass,
                                               double *nu_out, long *pairs_out)
 {
     const double xi = pk->x[ps], yi = pk->y[ps], zi = pk->z[ps], h2x4 = k->h2x4;
@@ -451,7 +451,7 @@ static SPH_ALWAYS_INLINE void pairs_gathered3(gathered3 *gb, const sph_pair_cons
         }
         const int b0 = 1, e0 = 1 + n;
         if (pass == PASS_RATES) {
-            fluid_pairs_half(k, &gb->view, 0, &b0, &e0, 1, model, kern, forms, 1, 1, diff, hgv[0], hgv[1], hgv[2],
+            fluid_pairs_half(k, &gb->view, 0, &b0, &e0, 1, model, kern, forms, diffuse, 1, 1, diff, hgv[0], hgv[1], hgv[2],
                              mass, nu_out, pairs_out);
             m = 0;
 #if defined(__AVX__)
@@ -471,9 +471,9 @@ static SPH_ALWAYS_INLINE void pairs_gathered3(gathered3 *gb, const sph_pair_cons
     }
 }
 
-#define FLUID_LOOP(MODEL, KERN, FORMS)                                                                            \
-    ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_RATES, MODEL, KERN, FORMS, diff, hgv, mass,   \
-                              &visc_max, &pairs))
+#define FLUID_LOOP(MODEL, KERN, FORMS, DIFFUSE)                                                                   \
+    ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_RATES, MODEL, KERN, FORMS, DIFFUSE, diff, hgv,   \
+                              mass, &visc_max, &pairs))
 
 /* SPS on the fast path (fluid.c's sps_stress_packed, in 3D): the velocity gradients by the strain
  * pass into the packed SPS columns, then each fluid entry's stress (pair.h, sph_sps_tau) into
@@ -497,10 +497,10 @@ static double sps_stress_packed3(sph_world *w, const sph_pair_consts *kp)
     long pairs = 0;
     if (w->kernel == SPH_KERNEL_WENDLAND) {
         ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_STRAIN, SPH_VISCOSITY_LAMINAR_SPS,
-                                  SPH_KERNEL_WENDLAND, 0, diff, hgv, mass, &visc_max, &pairs))
+                                  SPH_KERNEL_WENDLAND, 0, 0, diff, hgv, mass, &visc_max, &pairs))
     } else {
         ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_STRAIN, SPH_VISCOSITY_LAMINAR_SPS,
-                                  SPH_KERNEL_CUBIC, 0, diff, hgv, mass, &visc_max, &pairs))
+                                  SPH_KERNEL_CUBIC, 0, 0, diff, hgv, mass, &visc_max, &pairs))
     }
     const double cs2 = (w->sps_cs * w->d0) * (w->sps_cs * w->d0), ci = w->sps_ci * w->d0 * w->d0;
     const int *idx = g->index;
@@ -552,9 +552,9 @@ static void fluid_rates_packed3(sph_world *w)
     double visc_max = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS ? sps_stress_packed3(w, &k) : 0.0;
     long pairs = 0;
     if (forms)
-        FLUID_LOOPS(1)
+        FLUID_LOOPS(1, diff)
     else
-        FLUID_LOOPS(0)
+        FLUID_LOOPS(0, diff)
     /* back to particle order */
     const int *idx = g->index;
 #pragma omp parallel for schedule(static) num_threads(w->n_threads)

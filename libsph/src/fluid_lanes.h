@@ -50,7 +50,7 @@ static inline double lane_f(int kern, double q)
  * reference loop has them (pair.h: sph_pair_pressure, sph_pair_continuity),
  * each chosen by k as a select, so one copy serves every combination of them. */
 static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *pk, int s, const int *rb,
-                                    const int *re, int nrun, int model, int kern, int forms, int d3, int gathered, double diff,
+                                    const int *re, int nrun, int model, int kern, int forms, int diffuse, int d3, int gathered, double diff,
                                     double hgx, double hgy, double hgz, double mass, double *nu_out, long *pairs_out)
 {
     const double *restrict px = pk->x, *restrict py = pk->y, *restrict pvx = pk->vx, *restrict pvy = pk->vy,
@@ -150,10 +150,10 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
                     }
                 }
                 /* Eq. 9 is symmetric in i and j; the density flux of Eq. 16 is antisymmetric */
-                const double dg = diff * F, cont = mF * vr;
+                const double dg = diffuse ? diff * F : 0.0, cont = mF * vr;
                 double hyd = rhoi - rhoj - hgx * dx - hgy * dy;
                 if (d3) hyd -= hgz * dz;
-                const double flux = hyd * dg;
+                const double flux = diffuse ? hyd * dg : 0.0;
                 double cont_i = cont, cont_j = cont;
                 if (forms) {
                     /* rho_i / rho_j times i's term, rho_j / rho_i times j's */
@@ -163,20 +163,20 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
                 sax[l] += fx;
                 say[l] += fy;
                 if (d3) saz[l] += fz;
-                sdr[l] += cont_i + flux;
-                sdd[l] += dg;
+                sdr[l] += diffuse ? cont_i + flux : cont_i;
+                if (diffuse) sdd[l] += dg;
                 if (gathered) { /* j's share alone (fluid3d.c adds it to j's packed entry) */
                     bax[kk] = -fx;
                     bay[kk] = -fy;
                     baz[kk] = -fz;
-                    bdr[kk] = cont_j - flux;
+                    bdr[kk] = diffuse ? cont_j - flux : cont_j;
                     bdd[kk] = dg;
                 } else {
                     bax[kk] -= fx;
                     bay[kk] -= fy;
                     if (d3) baz[kk] -= fz;
-                    bdr[kk] += cont_j - flux;
-                    bdd[kk] += dg;
+                    bdr[kk] += diffuse ? cont_j - flux : cont_j;
+                    if (diffuse) bdd[kk] += dg;
                 }
                 numax[l] = nu > numax[l] ? nu : numax[l];
             }
@@ -197,7 +197,7 @@ static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const s
     bay[s] += tay;
     if (d3) baz[s] += taz;
     bdr[s] += tdr;
-    bdd[s] += tdd;
+    if (diffuse) bdd[s] += tdd;
     *nu_out = tnu;
     *pairs_out += 2 * tpairs; /* ordered pairs, as the reference loop counts them */
 }
@@ -297,19 +297,30 @@ static SPH_ALWAYS_INLINE void strain_pairs_half(const sph_pair_consts *k, const 
     }
 }
 
-/* one copy of the pair loop for each viscosity and kernel, the forms' or not; FLUID_LOOP(MODEL, KERN,
- * FORMS), each file's own loop over its rows, is defined where these are used */
-#define FLUID_SWITCH(KERN, FORMS)                                                                                 \
+/* one copy of the pair loop for each viscosity and kernel, the forms' or not, the density flux
+ * or not; FLUID_LOOP(MODEL, KERN, FORMS, DIFFUSE), each file's own loop over its rows, is defined
+ * where these are used */
+#define FLUID_SWITCH(KERN, FORMS, DIFFUSE)                                                                        \
     switch (w->viscosity) {                                                                                       \
-    case SPH_VISCOSITY_EDDY: FLUID_LOOP(SPH_VISCOSITY_EDDY, KERN, FORMS) break;                                   \
-    case SPH_VISCOSITY_ARTIFICIAL: FLUID_LOOP(SPH_VISCOSITY_ARTIFICIAL, KERN, FORMS) break;                       \
-    case SPH_VISCOSITY_LAMINAR_SPS: FLUID_LOOP(SPH_VISCOSITY_LAMINAR_SPS, KERN, FORMS) break;                     \
-    default: FLUID_LOOP(SPH_VISCOSITY_LAMINAR, KERN, FORMS) break;                                                \
+    case SPH_VISCOSITY_EDDY: FLUID_LOOP(SPH_VISCOSITY_EDDY, KERN, FORMS, DIFFUSE) break;                          \
+    case SPH_VISCOSITY_ARTIFICIAL: FLUID_LOOP(SPH_VISCOSITY_ARTIFICIAL, KERN, FORMS, DIFFUSE) break;              \
+    case SPH_VISCOSITY_LAMINAR_SPS: FLUID_LOOP(SPH_VISCOSITY_LAMINAR_SPS, KERN, FORMS, DIFFUSE) break;            \
+    default: FLUID_LOOP(SPH_VISCOSITY_LAMINAR, KERN, FORMS, DIFFUSE) break;                                       \
     }
-#define FLUID_LOOPS(FORMS)                                                                                        \
+#define FLUID_KERNELS(FORMS, DIFFUSE)                                                                             \
     if (w->kernel == SPH_KERNEL_WENDLAND) {                                                                       \
-        FLUID_SWITCH(SPH_KERNEL_WENDLAND, FORMS)                                                                  \
+        FLUID_SWITCH(SPH_KERNEL_WENDLAND, FORMS, DIFFUSE)                                                         \
     } else {                                                                                                      \
-        FLUID_SWITCH(SPH_KERNEL_CUBIC, FORMS)                                                                     \
+        FLUID_SWITCH(SPH_KERNEL_CUBIC, FORMS, DIFFUSE)                                                            \
+    }
+/* `diff` = 0 (no density flux: SPHysics' and DualSPHysics' settings, Table 2's) takes the copies
+ * without Eq. 16's terms, about a tenth faster there; their sums are bitwise those of the
+ * general copy with diff = 0 (each of its flux terms is a zero, and adding a zero to a sum that
+ * starts at +0 changes no bit) */
+#define FLUID_LOOPS(FORMS, DIFF)                                                                                  \
+    if ((DIFF) != 0.0) {                                                                                          \
+        FLUID_KERNELS(FORMS, 1)                                                                                   \
+    } else {                                                                                                      \
+        FLUID_KERNELS(FORMS, 0)                                                                                   \
     }
 #endif
