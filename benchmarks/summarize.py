@@ -18,9 +18,14 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-# The issue's targets: the 2D column, np = 10,000, the non-discrete wall.
-TARGETS = {1: 8e6, 2: 15e6}  # particle-steps per second on 1 and 2 threads
+# Issue 17's targets: the 2D column, np = 10,000, the non-discrete wall.
+TARGETS = {1: 15e6, 2: 30e6}  # particle-steps per second on 1 and 2 threads
 TARGET_WALL = "nondiscrete"
+# issue 17's other bounds that make bench measures (done_when_section)
+SECOND_THREAD_GAIN = 1.8  # at np = 5,000, the non-discrete wall
+TABLE2_RATE = 5e6  # every wall with Table 2's fluid, Verlet, one thread
+BYTES_PER_PARTICLE = 300  # at 1 M particles
+COST_GROWTH = 1.3  # cost per particle-step from 2,500 to 1,000,000 particles, 1 and 2 threads
 
 # The fluid stage's data per particle and rate evaluation (fluid.c): the packed
 # copy has 7 columns (x, y, vx, vy, rho, p/rho^2, fluid flag) of 8 bytes, read
@@ -170,6 +175,74 @@ def targets_section(bench: Bench) -> str:
         limits_summary(bench),
     ]
     return "\n".join(s) + "\n" + wrapv_note(bench)
+
+
+def second_thread_data(bench: Bench) -> dict:
+    """wall -> the second thread's gain at the small np of test_second_thread: the median of the paired
+    rounds' ratios (each 1-thread round against the 2-thread round right after it) and best against best."""
+    out = {}
+    for b in bench.group("second-thread"):
+        e = b["extra_info"]
+        one, two = e["round_seconds"]["1"], e["round_seconds"]["2"]
+        out[e["wall"]] = dict(fluid=e["fluid"], paired=statistics.median(a / b for a, b in zip(one, two)),
+                              best=min(one) / min(two), other=e["load"]["other_cores"])
+    return out
+
+
+def done_when_section(bench: Bench, methods: list[str]) -> str:
+    """Issue 17's bounds that make bench measures, each against this run's figure."""
+    rows = []
+
+    def row(what: str, bound: str, measured: str, ok: bool | None) -> None:
+        rows.append([what, bound, measured, "–" if ok is None else ("yes" if ok else "**no**")])
+
+    for t, goal in TARGETS.items():
+        b = bench.one("steps", wall=TARGET_WALL, threads=t)
+        if b:
+            row(f"non-discrete wall, np = {b['extra_info']['fluid']:,}, {t} thread{'s' if t > 1 else ''}",
+                f">= {mega(goal)} M particle-steps/s", f"{mega(rate(b))} (best round {mega(rate(b, 'min'))})",
+                rate(b) >= goal)
+    st = second_thread_data(bench)
+    if TARGET_WALL in st:
+        g = st[TARGET_WALL]
+        row(f"non-discrete wall, np = {g['fluid']:,}: the second thread's gain", f">= {SECOND_THREAD_GAIN}x",
+            f"{g['paired']:.2f}x (paired rounds' median; best against best {g['best']:.2f}x)",
+            g["paired"] >= SECOND_THREAD_GAIN)
+    for w in methods:
+        b = bench.one("steps-table2", wall=w)
+        if b:
+            row(f"{w}, Table 2's fluid, Verlet, 1 thread", f">= {mega(TABLE2_RATE)} M fluid particle-steps/s",
+                f"{mega(rate(b))} (best round {mega(rate(b, 'min'))})", rate(b) >= TABLE2_RATE)
+    mem = [(bench.one("memory", wall=w), w) for w in methods]
+    mem = [(b["extra_info"]["bytes_per_fluid_particle"], w, b["extra_info"]["large"]["fluid"]) for b, w in mem if b]
+    if mem:
+        worst = max(mem)
+        row(f"memory at {worst[2]:,} particles, every wall", f"<= {BYTES_PER_PARTICLE} bytes per particle",
+            f"{worst[0]:.0f} at most ({worst[1]})", worst[0] <= BYTES_PER_PARTICLE)
+    data = scaling_data(bench)
+    for t in THREAD_COLOURS:
+        gs = sorted((growth(v), w) for (w, tt), v in data.items() if tt == t)
+        if gs:
+            v = data[(gs[-1][1], t)]
+            row(f"cost per particle-step from {v[0][0]:,} to {v[-1][0]:,} particles, {t} thread{'s' if t > 1 else ''}, "
+                "every wall", f"grows <= {COST_GROWTH}x",
+                f"{gs[-1][0]:.2f}x at most ({gs[-1][1]})" + "".join(f", {w} {g:.2f}" for g, w in gs[:-1]),
+                gs[-1][0] <= COST_GROWTH)
+    if not rows:
+        return ""
+    row("SPHysics' own case: 10x SPHysics 2D and DualSPHysics", "", "measured by `make peers` (reports/fidelity)", None)
+    row("`make report` on 2 cores", "<= 10 min", "printed at the end of `make report`", None)
+    return "\n".join([
+        "## Issue 17's bounds, as this run measured them",
+        "",
+        "Each bound of issue 17 that `make bench` measures, against this run's figure: medians decide (the "
+        "best round is the figure nearest to an idle machine), the second thread's gain is the median of "
+        "the ratios of paired rounds (a 1-thread and a 2-thread world from the same state, their rounds "
+        "alternating: benchmarks/test_bench_threads.py), and the cost's growth with np compares best rounds "
+        "taken in turn across the sizes (below).",
+        "",
+        table(["bound", "issue 17", "this run", "met"], rows),
+    ]) + "\n"
 
 
 def limits_summary(bench: Bench) -> str:
@@ -411,13 +484,27 @@ def walls_section(bench: Bench, methods: list[str]) -> str:
 
 
 def scaling_data(bench: Bench) -> dict:
+    """(wall, threads) -> [(np, median ns, best ns, the size's record)] by np, from the interleaved rounds of
+    test_scaling (extra_info["sizes"]); an older JSON has one benchmark per size."""
     out: dict = {}
     for b in bench.group("scaling"):
         e = b["extra_info"]
-        out.setdefault((e["wall"], e["threads"]), []).append((e["fluid"], ns_pps(b), ns_pps(b, "min"), b))
+        key = (e["wall"], e["threads"])
+        if "sizes" in e:
+            for r in e["sizes"]:
+                per = 1e9 / (r["steps_per_round"] * r["fluid"])
+                out.setdefault(key, []).append(
+                    (r["fluid"], statistics.median(r["round_seconds"]) * per, min(r["round_seconds"]) * per, r))
+        else:
+            out.setdefault(key, []).append((e["fluid"], ns_pps(b), ns_pps(b, "min"), e))
     for v in out.values():
         v.sort(key=lambda r: r[0])
     return out
+
+
+def growth(v: list) -> float:
+    """The cost per particle-step's largest growth over the smallest world's, best rounds (issue 17's bound)."""
+    return max(r[2] for r in v) / v[0][2]
 
 
 def l2_kib(bench: Bench) -> int | None:
@@ -464,23 +551,30 @@ def scaling_section(bench: Bench, methods: list[str]) -> str:
             r = [x for x in data[k] if x[0] == n]
             row.append(f"{r[0][2]:.0f} ({r[0][1]:.0f})" if r else "–")
         rows.append(row)
+    rows.append([f"largest / {sizes[0]:,}, best rounds"] + [f"**{growth(data[k]):.2f}**" for k in keys])
     for label, i in (("largest / smallest, best rounds", 2), ("largest / smallest, medians", 1)):
         ratio_row = [label]
         for k in keys:
             c = [x[i] for x in data[k]]
-            ratio_row.append(f"**{max(c) / min(c):.2f}**" if i == 2 else f"{max(c) / min(c):.2f}")
+            ratio_row.append(f"{max(c) / min(c):.2f}")
         rows.append(ratio_row)
     big = [x for x in data.get((TARGET_WALL, 1), []) if x[0] == sizes[-1]]
     e = bench.group("scaling")[0]["extra_info"]
+    first = data[keys[0]][0][3]
+    interleaved = "sizes" in e
     return "\n".join([
         "## Cost against np",
         "",
         f"The n² = 2 column with a finer d0, {sizes[0]:,} to {sizes[-1]:,} fluid particles; each world "
         f"starts from rest and is timed after {e['warm_steps']} steps and an untimed round (the state is "
         "the lattice's, nearly at rest: this is the cost of the data structures, not of the flow). "
-        f"{e['rounds']} rounds of about {e['steps_per_round'] * e['fluid']:,} particle-steps (at least one "
-        "step). ns per fluid particle-step, best round (median); the cost per particle-step should stay "
-        "flat, and the last rows are the ratio of its largest to its smallest value over np. The best "
+        f"{e['rounds']} rounds of about {first['steps_per_round'] * first['fluid']:,} particle-steps (at least one "
+        "step)" + (", the sizes of one wall and thread count taking their rounds in turn (round r of every size "
+                   "before round r + 1 of any), so that a slow spell of this host's clock spreads over the sizes "
+                   "instead of reading as the cost of one" if interleaved else "") + ". "
+        "ns per fluid particle-step, best round (median); the cost per particle-step should stay "
+        f"flat. The first ratio row is issue 17's bound ({COST_GROWTH}): the largest cost over np against the "
+        f"smallest world's; the others are the largest over the smallest value. The best "
         "rounds are the measure of the code here: on this shared machine a median can take in a burst of "
         "someone else's work.",
         "",
@@ -549,7 +643,24 @@ def efficiency_section(bench: Bench, methods: list[str]) -> str:
         "Against np (scaling benchmarks, best rounds):",
         "",
         table(["wall", "E over np", f"E at the smallest np", "E at the largest np"], srows) if srows else "",
+        second_thread_table(bench),
     ]) + "\n"
+
+
+def second_thread_table(bench: Bench) -> str:
+    st = second_thread_data(bench)
+    if not st:
+        return ""
+    n = next(iter(st.values()))["fluid"]
+    rows = [[w, f"{g['paired']:.2f}", f"{g['best']:.2f}", f"{g['paired'] / 2:.2f}", fmt(g["other"], 2)]
+            for w, g in st.items()]
+    return "\n".join([
+        f"At np = {n:,} (test_second_thread: worlds on 1 and 2 threads from the same warmed state, their rounds "
+        "alternating), the second thread's gain, rate on 2 threads over rate on 1:",
+        "",
+        table(["wall", "gain (median of paired rounds)", "gain (best against best)", "E", "other cores busy"],
+              rows),
+    ])
 
 
 def memory_section(bench: Bench, methods: list[str]) -> str:
@@ -607,13 +718,12 @@ def roofline_data(bench: Bench) -> dict | None:
                gflops=flops * lanes / fluid_s * 1e-9, peak_v=peak_v, t_arith=t_arith, t_div=t_div,
                lanes_per_particle=lanes / (evals * e["fluid"]), fluid_ns_pp=fluid_s / (evals * e["fluid"]) * 1e9)
     # the largest world of the scaling: does the fluid stage reach DRAM's limit?
-    big = max((b for b in bench.group("scaling") if b["extra_info"]["wall"] == TARGET_WALL
-               and b["extra_info"]["threads"] == 1), key=lambda b: b["extra_info"]["fluid"], default=None)
-    if big:
-        be = big["extra_info"]
+    sizes = scaling_data(bench).get((TARGET_WALL, 1))
+    if sizes:
+        _, median_ns, _, be = sizes[-1]
         out["big"] = dict(fluid=be["fluid"],
                           fluid_ns_pp=be["profile_seconds"]["fluid"] / (be["rate_evaluations"] * be["fluid"]) * 1e9,
-                          step_ns_pp=ns_pps(big))
+                          step_ns_pp=median_ns)
     return out
 
 
@@ -990,7 +1100,7 @@ def main(argv: list[str]) -> None:
     out.mkdir(parents=True, exist_ok=True)
     bench = Bench(src)
     methods = methods_of(bench)
-    text = (header(bench) + targets_section(bench) + steps_section(bench, methods) + "".join(fluid_section(bench, methods, f) for f in FLUID_SECTIONS)
+    text = (header(bench) + done_when_section(bench, methods) + targets_section(bench) + steps_section(bench, methods) + "".join(fluid_section(bench, methods, f) for f in FLUID_SECTIONS)
             + section_3d(bench) + profile_section(bench, methods)
             + walls_section(bench, methods) + efficiency_section(bench, methods) + scaling_section(bench, methods)
             + memory_section(bench, methods) + roofline_section(bench) + baseline_section(bench, methods)
