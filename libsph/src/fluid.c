@@ -346,6 +346,13 @@ sph_status sph_pack(sph_world *w)
         }
         for (int q = ke + off; q < ke + off + pad; q++) pack_padding(pk, q);
         pk->row_fluid[r] = fluid;
+        /* the fluid loops' accumulators, zeroed here rather than in a parallel region of their own */
+        for (int q = kb + off; q < ke + off + pad; q++) {
+            if (pk->ax) pk->ax[q] = pk->ay[q] = pk->dr[q] = 0.0;
+            if (pk->acc4)
+                for (int c = 0; c < 4; c++) pk->acc4[4 * (size_t)q + c] = 0.0;
+            pk->dd[q] = 0.0;
+        }
     }
     return SPH_OK;
 }
@@ -383,8 +390,11 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
  * takes one block of consecutive rows of a colour, the blocks holding equal
  * numbers of fluid particles (wall particles cost the loop nothing): a
  * thread's rows, and the packed entries they write, lie together (in its
- * core's cache) rather than every other row. */
-#define ROW_LOOP(PAIRS)                                                                                           \
+ * core's cache) rather than every other row. TAIL runs in the same parallel
+ * region after a barrier (the pairs' sums complete): each thread its share of
+ * rows, by thread_range (a region less per evaluation; a fork and join of 2
+ * threads costs about as much as one of these O(n) passes on a small world). */
+#define ROW_LOOP(PAIRS, TAIL)                                                                                     \
     _Pragma("omp parallel num_threads(w->n_threads) reduction(max : visc_max) reduction(+ : pairs)")        \
     {                                                                                                       \
         const int t = thread_num(), nt = thread_count();                                                    \
@@ -426,39 +436,49 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
                 }                                                                                           \
             }                                                                                               \
         }                                                                                                   \
+        _Pragma("omp barrier")                                                                              \
+        TAIL;                                                                                               \
     }
-/* the momentum and continuity pairs of one viscosity and kernel */
+/* the momentum and continuity pairs of one viscosity and kernel, then the sums back to particle order */
 #define FLUID_LOOP(MODEL, KERN, FORMS, DIFFUSE)                                                                   \
     ROW_LOOP(fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, KERN, FORMS, DIFFUSE, 0, 0, diff, hgx, hgy, 0.0, mass, \
-                              &visc_max, &pairs))
+                              &visc_max, &pairs),                                                                 \
+             rates_to_particles(w))
 
-/* SPS on the fast path: the velocity gradients by strain_pairs_half, then
- * each fluid entry's tau (pair.h, sph_sps_tau, as sps_stress) into the packed columns,
- * which the momentum pass reads. Returns the largest eddy viscosity nu_t. */
-static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
+/* The packed sums of this thread's share of rows into the fluid particles' rates (particle order). */
+static void rates_to_particles(sph_world *w)
 {
-    const sph_pair_consts k = *kp;
-    const int nf = w->n_fluid, S = SPH_CELL_SPLIT, R = SPH_ROW_SPLIT;
-    const double mass = w->mass[0];
     const sph_grid *g = &w->grid;
     const sph_packed *pk = &w->packed;
-    const int ncx = g->ncell[0], ncy = pk->rows, pad = SPH_ROW_PAD;
-    const double cell_x = 1.0 / g->inv_cell[0], cell_y = 1.0 / g->inv_cell[1], ylo = g->lo[1];
-    const int oy = g->org[1]; /* the grid's row 0 is the lattice's row oy (internal.h, sph_grid) */
-    const double two_h = 2.0 * w->h, margin_x = 1e-6 * cell_x, margin_y = 1e-6 * cell_y;
-    double visc_max = 0.0; /* ROW_LOOP's reductions; the strain pass sets neither */
-    long pairs = 0;
-    const strain_columns sums = {pk->ax, pk->dr, pk->ay, NULL, NULL, NULL}; /* g_xx, g_xy + g_yx, g_yy */
-    if (w->kernel == SPH_KERNEL_WENDLAND) {
-        ROW_LOOP(strain_pairs_half(&k, pk, ps, rb, re, nrun, SPH_KERNEL_WENDLAND, 0, 0, mass, sums))
-    } else {
-        ROW_LOOP(strain_pairs_half(&k, pk, ps, rb, re, nrun, SPH_KERNEL_CUBIC, 0, 0, mass, sums))
+    const int nf = w->n_fluid, ncx = g->ncell[0], pad = SPH_ROW_PAD, *idx = g->index;
+    double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho, *dd = w->rates.diff_diag;
+    int r0, r1;
+    thread_range(pk->rows, &r0, &r1);
+    for (int r = r0; r < r1; r++) {
+        const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
+        for (int kk = kb; kk < ke; kk++) {
+            const int j = idx[kk];
+            if (j >= nf) continue;
+            ax[j] = pk->ax[kk + off];
+            ay[j] = pk->ay[kk + off];
+            dr[j] = pk->dr[kk + off];
+            dd[j] = pk->dd[kk + off];
+        }
     }
+}
+
+/* SPS: each fluid entry's tau (pair.h, sph_sps_tau, as sps_stress) from the strain pass's sums, for this
+ * thread's share of rows, into w->tau (/ rho) and the packed columns (/ rho^2); the accumulators zeroed for
+ * the momentum pass. Returns the larger of nut_max and the rows' largest nu_t. */
+static double sps_rows(sph_world *w, double nut_max)
+{
+    const sph_grid *g = &w->grid;
+    const sph_packed *pk = &w->packed;
+    const int nf = w->n_fluid, ncx = g->ncell[0], pad = SPH_ROW_PAD, *idx = g->index;
     const double cs2 = (w->sps_cs * w->d0) * (w->sps_cs * w->d0), ci = w->sps_ci * w->d0 * w->d0;
-    const int *idx = g->index;
-    double nut_max = 0.0;
-#pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : nut_max)
-    for (int r = 0; r < ncy; r++) {
+    int r0, r1;
+    thread_range(pk->rows, &r0, &r1);
+    for (int r = r0; r < r1; r++) {
         const int kb = g->cell_start[r * ncx] + r * pad, ke = g->cell_start[(r + 1) * ncx] + r * pad;
         for (int q = kb; q < ke + pad; q++) {
             double txx = 0.0, txy = 0.0, tyy = 0.0;
@@ -484,9 +504,36 @@ static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
             pk->ax[q] = pk->ay[q] = pk->dr[q] = pk->dd[q] = 0.0; /* ready for the momentum pass */
         }
     }
-    (void)visc_max;
-    (void)pairs;
     return nut_max;
+}
+
+/* SPS on the fast path: the velocity gradients by strain_pairs_half, then
+ * each fluid entry's tau (pair.h, sph_sps_tau, as sps_stress) into the packed columns,
+ * which the momentum pass reads. Returns the largest eddy viscosity nu_t. */
+static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
+{
+    const sph_pair_consts k = *kp;
+    const int S = SPH_CELL_SPLIT, R = SPH_ROW_SPLIT;
+    const double mass = w->mass[0];
+    const sph_grid *g = &w->grid;
+    const sph_packed *pk = &w->packed;
+    const int ncx = g->ncell[0], ncy = pk->rows, pad = SPH_ROW_PAD;
+    const double cell_x = 1.0 / g->inv_cell[0], cell_y = 1.0 / g->inv_cell[1], ylo = g->lo[1];
+    const int oy = g->org[1]; /* the grid's row 0 is the lattice's row oy (internal.h, sph_grid) */
+    const double two_h = 2.0 * w->h, margin_x = 1e-6 * cell_x, margin_y = 1e-6 * cell_y;
+    double visc_max = 0.0; /* ROW_LOOP's reductions: the stress pass's largest nu_t, and no pairs */
+    long pairs = 0;
+    const strain_columns sums = {pk->ax, pk->dr, pk->ay, NULL, NULL, NULL}; /* g_xx, g_xy + g_yx, g_yy */
+    /* ROW_LOOP's max reduction carries the largest nu_t out of the stress pass */
+    if (w->kernel == SPH_KERNEL_WENDLAND) {
+        ROW_LOOP(strain_pairs_half(&k, pk, ps, rb, re, nrun, SPH_KERNEL_WENDLAND, 0, 0, mass, sums),
+                 visc_max = sps_rows(w, visc_max))
+    } else {
+        ROW_LOOP(strain_pairs_half(&k, pk, ps, rb, re, nrun, SPH_KERNEL_CUBIC, 0, 0, mass, sums),
+                 visc_max = sps_rows(w, visc_max))
+    }
+    (void)pairs;
+    return visc_max;
 }
 
 void sph_fluid_rates(sph_world *w)
@@ -502,7 +549,7 @@ void sph_fluid_rates(sph_world *w)
         fluid_rates_reference(w);
         return;
     }
-    const int nf = w->n_fluid, S = SPH_CELL_SPLIT, R = SPH_ROW_SPLIT;
+    const int S = SPH_CELL_SPLIT, R = SPH_ROW_SPLIT;
     const sph_pair_consts k = sph_pair_setup(w);
     const double diff = w->diffusion * w->c * w->h * w->d0 * w->d0; /* 0.4 c h V0 of Eq. 16 */
     const double hg = w->diffusion_hydrostatic ? w->rho0 / (w->c * w->c) : 0.0;
@@ -516,9 +563,7 @@ void sph_fluid_rates(sph_world *w)
     const double cell_x = 1.0 / g->inv_cell[0], cell_y = 1.0 / g->inv_cell[1], ylo = g->lo[1];
     const int oy = g->org[1]; /* the grid's row 0 is the lattice's row oy (internal.h, sph_grid) */
     const double two_h = 2.0 * w->h, margin_x = 1e-6 * cell_x, margin_y = 1e-6 * cell_y;
-    const int npk = g->cell_start[g->total_cells] + ncy * pad;
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int q = 0; q < npk; q++) pk->ax[q] = pk->ay[q] = pk->dr[q] = pk->dd[q] = 0.0;
+    /* the accumulators ax, ay, dr, dd start at zero (sph_pack) */
     /* the eddy viscosity of SPS bounds dt too */
     double visc_max = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS ? sps_stress_packed(w, &k) : 0.0;
     long pairs = 0;
@@ -526,21 +571,7 @@ void sph_fluid_rates(sph_world *w)
         FLUID_LOOPS(1, diff)
     else
         FLUID_LOOPS(0, diff)
-    /* back to particle order */
-    double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho, *dd = w->rates.diff_diag;
-    const int *idx = g->index;
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int r = 0; r < ncy; r++) {
-        const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
-        for (int kk = kb; kk < ke; kk++) {
-            const int j = idx[kk];
-            if (j >= nf) continue;
-            ax[j] = pk->ax[kk + off];
-            ay[j] = pk->ay[kk + off];
-            dr[j] = pk->dr[kk + off];
-            dd[j] = pk->dd[kk + off];
-        }
-    }
+    /* FLUID_LOOP put the sums back in particle order (rates_to_particles) */
     w->rates.visc_max = visc_max;
     w->fluid_pairs = (double)pairs;
 }

@@ -451,8 +451,8 @@ static SPH_ALWAYS_INLINE void pairs_gathered3(gathered3 *gb, const sph_pair_cons
         }
         const int b0 = 1, e0 = 1 + n;
         if (pass == PASS_RATES) {
-            fluid_pairs_half(k, &gb->view, 0, &b0, &e0, 1, model, kern, forms, diffuse, 1, 1, diff, hgv[0], hgv[1], hgv[2],
-                             mass, nu_out, pairs_out);
+            fluid_pairs_half(k, &gb->view, 0, &b0, &e0, 1, model, kern, forms, diffuse, 1, 1, diff, hgv[0], hgv[1],
+                             hgv[2], mass, nu_out, pairs_out);
             m = 0;
 #if defined(__AVX__)
             for (; m + 4 <= n; m += 4) acc4_add4(pk, gb, m);
@@ -542,12 +542,7 @@ static void fluid_rates_packed3(sph_world *w)
     const int ncx = g->ncell[0], ncy = g->ncell[1], pad = SPH_ROW_PAD, rows = pk->rows;
     const half3_geometry geo = half3_geometry_of(g, 2.0 * w->h);
     const int forms = w->momentum_form != SPH_MOMENTUM_RHO2 || w->continuity_form != SPH_CONTINUITY_MASS || w->tensile;
-    const int npk = g->cell_start[g->total_cells] + rows * pad;
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int q = 0; q < npk; q++) {
-        for (int c = 0; c < 4; c++) pk->acc4[4 * (size_t)q + c] = 0.0;
-        pk->dd[q] = 0.0;
-    }
+    /* the accumulators acc4 and dd start at zero (sph_pack) */
     /* the eddy viscosity of SPS bounds dt too */
     double visc_max = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS ? sps_stress_packed3(w, &k) : 0.0;
     long pairs = 0;

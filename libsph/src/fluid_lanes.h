@@ -50,8 +50,9 @@ static inline double lane_f(int kern, double q)
  * reference loop has them (pair.h: sph_pair_pressure, sph_pair_continuity),
  * each chosen by k as a select, so one copy serves every combination of them. */
 static SPH_ALWAYS_INLINE void fluid_pairs_half(const sph_pair_consts *k, const sph_packed *pk, int s, const int *rb,
-                                    const int *re, int nrun, int model, int kern, int forms, int diffuse, int d3, int gathered, double diff,
-                                    double hgx, double hgy, double hgz, double mass, double *nu_out, long *pairs_out)
+                                               const int *re, int nrun, int model, int kern, int forms, int diffuse,
+                                               int d3, int gathered, double diff, double hgx, double hgy, double hgz,
+                                               double mass, double *nu_out, long *pairs_out)
 {
     const double *restrict px = pk->x, *restrict py = pk->y, *restrict pvx = pk->vx, *restrict pvy = pk->vy,
                            *restrict prh = pk->rho, *restrict ppr = pk->pr, *restrict pfl = pk->fluid;

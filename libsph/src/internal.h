@@ -426,7 +426,7 @@ static inline int sph_grid_coord(const sph_grid *g, int d, double x)
     return (int)f - g->org[d];
 }
 
-/* fluid.c: the packed copy of the particles, in the grid's order. */
+/* fluid.c: the packed copy of the particles, in the grid's order, the fluid loops' accumulators zeroed. */
 sph_status sph_pack(sph_world *w);
 void sph_packed_free(sph_packed *pk);
 /* fluid.c: particle-particle rates, Eqs. 7-10 and 16. */

@@ -491,17 +491,16 @@ static inline void beyond_edge_terms(const double n[3], const double vb[3], doub
 }
 
 /* Which fluid particles are near a wall's plane (line in 2D), 0 < l < 2h: one vectorised pass a
- * wall, the count in w->scratch, so that the wall loops skip the rest (most of the fluid). A
+ * wall, the count in `near`, so that the wall loops skip the rest (most of the fluid). A
  * particle within 2h of a face it is behind (beyond_edge_terms) is outside the solid, so in front
- * of one of the faces that meet at that edge, nearer than the edge: it is counted there. */
-static double *near_walls(sph_world *w)
+ * of one of the faces that meet at that edge, nearer than the edge: it is counted there. Called
+ * by every thread of a parallel region (its loops are worksharing, each ending in a barrier). */
+static void near_walls(const sph_world *w, double *near)
 {
     const int nf = w->n_fluid, nw = w->n_walls, dim = w->dim;
     const double two_h = 2.0 * w->h;
     const sph_wall_segment *walls = w->walls;
     const double *x = w->pos[0], *y = w->pos[1], *z = dim == 3 ? w->pos[2] : w->pos[1];
-    double *near = w->scratch;
-#pragma omp parallel num_threads(w->n_threads)
     {
 #pragma omp for simd schedule(static)
         for (int i = 0; i < nf; i++) near[i] = 0.0;
@@ -523,7 +522,6 @@ static double *near_walls(sph_world *w)
             }
         }
     }
-    return near;
 }
 
 /* WI of a rectangle (Eq. 12 over the finite face) at distance q h, its foot at the origin */
@@ -553,63 +551,70 @@ static void add_rates(sph_world *w)
     const sph_rect *rects = ns->rects;
     const double *x = w->pos[0], *y = w->pos[1], *vx = w->vel[0], *vy = w->vel[1];
     const double *rho = w->rho, *p = w->p;
-    double visc_max = w->rates.visc_max;
-    const double *near = near_walls(w);
-
-    /* dynamic: the work is the particles near a wall, bunched in index order (a static share of
-     * the indices left one thread the floor); each particle's sums are its own, so the bits are
-     * the same for any schedule */
-#pragma omp parallel for schedule(dynamic, 64) num_threads(w->n_threads) reduction(max : visc_max)
-    for (int i = 0; i < nf; i++) {
-        if (near[i] == 0.0) {
-            dgamma[i] = 0.0;
-            continue;
-        }
-        double sa[3] = {0.0, 0.0, 0.0}, sdr = 0.0, sdg = 0.0;
-        for (int k = 0; k < nw; k++) {
-            const sph_wall_segment *s = &walls[k];
-            double l, wi, vb[3] = {0.0, 0.0, 0.0}; /* vb = v_ib */
-            if (dim == 3) {
-                const double pi3[3] = {x[i], y[i], w->pos[2][i]};
-                double u, v;
-                sph_rect_coords(&rects[k], pi3, &u, &v, &l);
-                if (l >= 2.0 * h || l <= -2.0 * h) continue;
-                const sph_rect *r = &rects[k];
-                if (l <= 0.0 && (u <= -2.0 * h || u >= r->len1 + 2.0 * h || v <= -2.0 * h || v >= r->len2 + 2.0 * h))
-                    continue; /* behind the plane, the face out of reach */
-                wi = rect_wi(kern, fabs(l) * inv_h, -u * inv_h, (r->len1 - u) * inv_h, -v * inv_h,
-                             (r->len2 - v) * inv_h) * inv_h;
-                for (int d = 0; d < 3; d++) vb[d] = w->vel[d][i] - s->velocity[d];
-                if (l <= 0.0) {
-                    if (wi > 0.0) beyond_edge_terms(s->normal, vb, wi, rho[i], p[i], sa, &sdr, &sdg);
-                    continue;
-                }
-            } else {
-                const double nx = s->normal[0], ny = s->normal[1];
-                const double dx = x[i] - s->a[0], dy = y[i] - s->a[1];
-                l = dx * nx + dy * ny; /* distance from the wall's line */
-                if (l >= 2.0 * h || l <= -2.0 * h) continue;
-                const double tx = s->b[0] - s->a[0], ty = s->b[1] - s->a[1];
-                const double len = sqrt(tx * tx + ty * ty);
-                const double along = (dx * tx + dy * ty) / len; /* foot of the perpendicular */
-                if (l <= 0.0 && (along <= -2.0 * h || along >= len + 2.0 * h))
-                    continue; /* behind the line, the segment out of reach */
-                /* WI of Eq. 11 over the segment, units 1/m */
-                wi = sph_wall_integral_segment_of(kern, fabs(l) * inv_h, -along * inv_h, (len - along) * inv_h) * inv_h;
-                vb[0] = vx[i] - s->velocity[0];
-                vb[1] = vy[i] - s->velocity[1];
-                if (l <= 0.0) { /* beside a convex corner, as the 3D faces beside an edge */
-                    if (wi > 0.0) beyond_edge_terms(s->normal, vb, wi, rho[i], p[i], sa, &sdr, &sdg);
-                    continue;
-                }
+    double visc_max = w->rates.visc_max, *near = w->scratch;
+    /* one parallel region for both passes */
+#pragma omp parallel num_threads(w->n_threads)
+    {
+        near_walls(w, near);
+        /* dynamic: the work is the particles near a wall, bunched in index order (a static share of
+         * the indices left one thread the floor); each particle's sums are its own, so the bits are
+         * the same for any schedule */
+#pragma omp for schedule(dynamic, 64) reduction(max : visc_max)
+        for (int i = 0; i < nf; i++) {
+            if (near[i] == 0.0) {
+                dgamma[i] = 0.0;
+                continue;
             }
-            if (!(wi > 0.0)) continue;
-            if (dim == 3) wall_terms(&kc, 3, s->normal, vb, s->roughness, l, wi, rho[i], p[i], sa, &sdr, &sdg, &visc_max);
-            else wall_terms(&kc, 2, s->normal, vb, s->roughness, l, wi, rho[i], p[i], sa, &sdr, &sdg, &visc_max);
+            double sa[3] = {0.0, 0.0, 0.0}, sdr = 0.0, sdg = 0.0;
+            for (int k = 0; k < nw; k++) {
+                const sph_wall_segment *s = &walls[k];
+                double l, wi, vb[3] = {0.0, 0.0, 0.0}; /* vb = v_ib */
+                if (dim == 3) {
+                    const double pi3[3] = {x[i], y[i], w->pos[2][i]};
+                    double u, v;
+                    sph_rect_coords(&rects[k], pi3, &u, &v, &l);
+                    if (l >= 2.0 * h || l <= -2.0 * h) continue;
+                    const sph_rect *r = &rects[k];
+                    if (l <= 0.0 &&
+                        (u <= -2.0 * h || u >= r->len1 + 2.0 * h || v <= -2.0 * h || v >= r->len2 + 2.0 * h))
+                        continue; /* behind the plane, the face out of reach */
+                    wi = rect_wi(kern, fabs(l) * inv_h, -u * inv_h, (r->len1 - u) * inv_h, -v * inv_h,
+                                 (r->len2 - v) * inv_h) * inv_h;
+                    for (int d = 0; d < 3; d++) vb[d] = w->vel[d][i] - s->velocity[d];
+                    if (l <= 0.0) {
+                        if (wi > 0.0) beyond_edge_terms(s->normal, vb, wi, rho[i], p[i], sa, &sdr, &sdg);
+                        continue;
+                    }
+                } else {
+                    const double nx = s->normal[0], ny = s->normal[1];
+                    const double dx = x[i] - s->a[0], dy = y[i] - s->a[1];
+                    l = dx * nx + dy * ny; /* distance from the wall's line */
+                    if (l >= 2.0 * h || l <= -2.0 * h) continue;
+                    const double tx = s->b[0] - s->a[0], ty = s->b[1] - s->a[1];
+                    const double len = sqrt(tx * tx + ty * ty);
+                    const double along = (dx * tx + dy * ty) / len; /* foot of the perpendicular */
+                    if (l <= 0.0 && (along <= -2.0 * h || along >= len + 2.0 * h))
+                        continue; /* behind the line, the segment out of reach */
+                    /* WI of Eq. 11 over the segment, units 1/m */
+                    wi = sph_wall_integral_segment_of(kern, fabs(l) * inv_h, -along * inv_h, (len - along) * inv_h) *
+                         inv_h;
+                    vb[0] = vx[i] - s->velocity[0];
+                    vb[1] = vy[i] - s->velocity[1];
+                    if (l <= 0.0) { /* beside a convex corner, as the 3D faces beside an edge */
+                        if (wi > 0.0) beyond_edge_terms(s->normal, vb, wi, rho[i], p[i], sa, &sdr, &sdg);
+                        continue;
+                    }
+                }
+                if (!(wi > 0.0)) continue;
+                if (dim == 3)
+                    wall_terms(&kc, 3, s->normal, vb, s->roughness, l, wi, rho[i], p[i], sa, &sdr, &sdg, &visc_max);
+                else
+                    wall_terms(&kc, 2, s->normal, vb, s->roughness, l, wi, rho[i], p[i], sa, &sdr, &sdg, &visc_max);
+            }
+            dgamma[i] = sdg;
+            for (int d = 0; d < dim; d++) w->rates.acc[d][i] += sa[d];
+            w->rates.drho[i] += sdr;
         }
-        dgamma[i] = sdg;
-        for (int d = 0; d < dim; d++) w->rates.acc[d][i] += sa[d];
-        w->rates.drho[i] += sdr;
     }
     w->rates.visc_max = visc_max;
 }
