@@ -19,7 +19,7 @@ import speed
 
 WARM_STEPS = 5
 PS_ROUND = float(os.environ.get("SPH_BENCH_PS_ROUND", "3e5"))
-SCALING_ROUNDS = int(os.environ.get("SPH_BENCH_SCALING_ROUNDS", "5"))
+SCALING_ROUNDS = int(os.environ.get("SPH_BENCH_SCALING_ROUNDS", "8"))
 
 
 @pytest.mark.parametrize("threads", speed.THREADS)
