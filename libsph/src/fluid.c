@@ -378,6 +378,23 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
     return before >= target ? m : m + 1;
 }
 
+/* What ROW_LOOP reads of the grid: its shape, and the rows' edges at ylo + (oy + row) * cell_y
+ * (the grid's row 0 is the lattice's row oy, internal.h, sph_grid); the margins (a millionth of
+ * a cell) cover the rounding of the grid's coordinates. */
+typedef struct row_geometry {
+    int ncx, ncy, oy;
+    double cell_y, ylo, two_h, margin_x, margin_y;
+} row_geometry;
+
+static row_geometry row_geometry_of(const sph_world *w)
+{
+    const sph_grid *g = &w->grid;
+    const double cell_x = 1.0 / g->inv_cell[0], cell_y = 1.0 / g->inv_cell[1];
+    const row_geometry geo = {g->ncell[0], w->packed.rows, g->org[1], cell_y, g->lo[1], 2.0 * w->h,
+                              1e-6 * cell_x, 1e-6 * cell_y};
+    return geo;
+}
+
 /* Each fluid particle with the later entries of its own row of cells up to
  * SPH_CELL_SPLIT cells to the right, and with the SPH_ROW_SPLIT rows above,
  * each trimmed to the cells under the chord of the support at the row's
@@ -395,49 +412,49 @@ static int colour_row_at(const sph_packed *pk, int colour, long target)
  * rows, by thread_range (a region less per evaluation; a fork and join of 2
  * threads costs about as much as one of these O(n) passes on a small world). */
 #define ROW_LOOP(PAIRS, TAIL)                                                                                     \
-    _Pragma("omp parallel num_threads(w->n_threads) reduction(max : visc_max) reduction(+ : pairs)")        \
-    {                                                                                                       \
-        const int t = thread_num(), nt = thread_count();                                                    \
-        for (int colour = 0; colour <= R; colour++) {                                                       \
-            if (colour) {                                                                                   \
-                _Pragma("omp barrier")                                                                      \
-            }                                                                                               \
-            const long fluid = colour_fluid(pk, colour);                                                    \
-            const int m0 = colour_row_at(pk, colour, fluid * t / nt);                                       \
-            const int m1 = colour_row_at(pk, colour, fluid * (t + 1) / nt);                                 \
-            for (int m = m0; m < m1; m++) {                                                                 \
-                const int cy = colour + (R + 1) * m;                                                        \
-                if (cy >= ncy) break;                                                                       \
-                const int *start = g->cell_start + cy * ncx, off = cy * pad;                                \
-                const int rows = cy + R < ncy ? R : ncy - 1 - cy;                                           \
-                for (int cx = 0; cx < ncx; cx++) {                                                          \
-                    const int cb = start[cx], ce = start[cx + 1];                                           \
-                    if (cb == ce) continue;                                                                 \
-                    int rb[SPH_ROW_SPLIT + 1], re[SPH_ROW_SPLIT + 1];                                       \
-                    re[0] = start[cx + S < ncx ? cx + S + 1 : ncx] + off;                                   \
-                    /* the fluid entries, each cell's first (sph_grid_count_walls orders a cell by kind) */ \
-                    for (int s = cb; s < ce; s++) {                                                         \
-                        const int ps = s + off; /* its packed entry */                                      \
-                        if (pk->fluid[ps] == 0.0) break;                                                    \
-                        const double xs = pk->x[ps], ys = pk->y[ps];                                        \
-                        int nrun = 1;                                                                       \
-                        rb[0] = ps + 1;                                                                     \
-                        for (int r = 1; r <= rows; r++) {                                                   \
-                            const double dy = ylo + (cy + oy + r) * cell_y - ys - margin_y;                 \
-                            if (dy >= two_h) break;                                                         \
-                            const double half = (dy > 0.0 ? sqrt(k.h2x4 - dy * dy) : two_h) + margin_x;     \
-                            const int *row = start + r * ncx, roff = off + r * pad;                         \
-                            rb[nrun] = row[sph_grid_coord(g, 0, xs - half)] + roff;                         \
-                            re[nrun] = row[sph_grid_coord(g, 0, xs + half) + 1] + roff;                     \
-                            nrun++;                                                                         \
-                        }                                                                                   \
-                        PAIRS;                                                                              \
-                    }                                                                                       \
-                }                                                                                           \
-            }                                                                                               \
-        }                                                                                                   \
-        _Pragma("omp barrier")                                                                              \
-        TAIL;                                                                                               \
+    _Pragma("omp parallel num_threads(w->n_threads) reduction(max : visc_max) reduction(+ : pairs)")              \
+    {                                                                                                             \
+        const int t = thread_num(), nt = thread_count();                                                          \
+        for (int colour = 0; colour <= SPH_ROW_SPLIT; colour++) {                                                 \
+            if (colour) {                                                                                         \
+                _Pragma("omp barrier")                                                                            \
+            }                                                                                                     \
+            const long fluid = colour_fluid(pk, colour);                                                          \
+            const int m0 = colour_row_at(pk, colour, fluid * t / nt);                                             \
+            const int m1 = colour_row_at(pk, colour, fluid * (t + 1) / nt);                                       \
+            for (int m = m0; m < m1; m++) {                                                                       \
+                const int cy = colour + (SPH_ROW_SPLIT + 1) * m;                                                  \
+                if (cy >= geo.ncy) break;                                                                         \
+                const int *start = g->cell_start + cy * geo.ncx, off = cy * SPH_ROW_PAD;                          \
+                const int rows = cy + SPH_ROW_SPLIT < geo.ncy ? SPH_ROW_SPLIT : geo.ncy - 1 - cy;                 \
+                for (int cx = 0; cx < geo.ncx; cx++) {                                                            \
+                    const int cb = start[cx], ce = start[cx + 1];                                                 \
+                    if (cb == ce) continue;                                                                       \
+                    int rb[SPH_ROW_SPLIT + 1], re[SPH_ROW_SPLIT + 1];                                             \
+                    re[0] = start[cx + SPH_CELL_SPLIT < geo.ncx ? cx + SPH_CELL_SPLIT + 1 : geo.ncx] + off;       \
+                    /* the fluid entries, each cell's first (sph_grid_count_walls orders a cell by kind) */       \
+                    for (int s = cb; s < ce; s++) {                                                               \
+                        const int ps = s + off; /* its packed entry */                                            \
+                        if (pk->fluid[ps] == 0.0) break;                                                          \
+                        const double xs = pk->x[ps], ys = pk->y[ps];                                              \
+                        int nrun = 1;                                                                             \
+                        rb[0] = ps + 1;                                                                           \
+                        for (int r = 1; r <= rows; r++) {                                                         \
+                            const double dy = geo.ylo + (cy + geo.oy + r) * geo.cell_y - ys - geo.margin_y;       \
+                            if (dy >= geo.two_h) break;                                                           \
+                            const double half = (dy > 0.0 ? sqrt(k.h2x4 - dy * dy) : geo.two_h) + geo.margin_x;   \
+                            const int *row = start + r * geo.ncx, roff = off + r * SPH_ROW_PAD;                   \
+                            rb[nrun] = row[sph_grid_coord(g, 0, xs - half)] + roff;                               \
+                            re[nrun] = row[sph_grid_coord(g, 0, xs + half) + 1] + roff;                           \
+                            nrun++;                                                                               \
+                        }                                                                                         \
+                        PAIRS;                                                                                    \
+                    }                                                                                             \
+                }                                                                                                 \
+            }                                                                                                     \
+        }                                                                                                         \
+        _Pragma("omp barrier")                                                                                    \
+        TAIL;                                                                                                     \
     }
 /* the momentum and continuity pairs of one viscosity and kernel, then the sums back to particle order */
 #define FLUID_LOOP(MODEL, KERN, FORMS, DIFFUSE)                                                                   \
@@ -513,14 +530,10 @@ static double sps_rows(sph_world *w, double nut_max)
 static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
 {
     const sph_pair_consts k = *kp;
-    const int S = SPH_CELL_SPLIT, R = SPH_ROW_SPLIT;
     const double mass = w->mass[0];
     const sph_grid *g = &w->grid;
     const sph_packed *pk = &w->packed;
-    const int ncx = g->ncell[0], ncy = pk->rows, pad = SPH_ROW_PAD;
-    const double cell_x = 1.0 / g->inv_cell[0], cell_y = 1.0 / g->inv_cell[1], ylo = g->lo[1];
-    const int oy = g->org[1]; /* the grid's row 0 is the lattice's row oy (internal.h, sph_grid) */
-    const double two_h = 2.0 * w->h, margin_x = 1e-6 * cell_x, margin_y = 1e-6 * cell_y;
+    const row_geometry geo = row_geometry_of(w);
     double visc_max = 0.0; /* ROW_LOOP's reductions: the stress pass's largest nu_t, and no pairs */
     long pairs = 0;
     const strain_columns sums = {pk->ax, pk->dr, pk->ay, NULL, NULL, NULL}; /* g_xx, g_xy + g_yx, g_yy */
@@ -549,7 +562,6 @@ void sph_fluid_rates(sph_world *w)
         fluid_rates_reference(w);
         return;
     }
-    const int S = SPH_CELL_SPLIT, R = SPH_ROW_SPLIT;
     const sph_pair_consts k = sph_pair_setup(w);
     const double diff = w->diffusion * w->c * w->h * w->d0 * w->d0; /* 0.4 c h V0 of Eq. 16 */
     const double hg = w->diffusion_hydrostatic ? w->rho0 / (w->c * w->c) : 0.0;
@@ -557,12 +569,7 @@ void sph_fluid_rates(sph_world *w)
     const double mass = w->mass[0]; /* every fluid particle has rho0 d0^2 */
     const sph_grid *g = &w->grid;
     const sph_packed *pk = &w->packed;
-    const int ncx = g->ncell[0], ncy = pk->rows, pad = SPH_ROW_PAD;
-    /* the rows' edges are at ylo + (oy + row) * cell_y; the margins (a millionth of a
-     * cell) cover the rounding of the grid's coordinates */
-    const double cell_x = 1.0 / g->inv_cell[0], cell_y = 1.0 / g->inv_cell[1], ylo = g->lo[1];
-    const int oy = g->org[1]; /* the grid's row 0 is the lattice's row oy (internal.h, sph_grid) */
-    const double two_h = 2.0 * w->h, margin_x = 1e-6 * cell_x, margin_y = 1e-6 * cell_y;
+    const row_geometry geo = row_geometry_of(w);
     /* the accumulators ax, ay, dr, dd start at zero (sph_pack) */
     /* the eddy viscosity of SPS bounds dt too */
     double visc_max = w->viscosity == SPH_VISCOSITY_LAMINAR_SPS ? sps_stress_packed(w, &k) : 0.0;
