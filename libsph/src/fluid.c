@@ -351,6 +351,8 @@ sph_status sph_pack(sph_world *w)
             if (pk->ax) pk->ax[q] = pk->ay[q] = pk->dr[q] = 0.0;
             if (pk->acc4)
                 for (int c = 0; c < 4; c++) pk->acc4[4 * (size_t)q + c] = 0.0;
+            if (pk->tau_zz) /* 3D's SPS strain sums (2D's go to ax, dr, ay) */
+                pk->tau_xx[q] = pk->tau_xy[q] = pk->tau_yy[q] = pk->tau_xz[q] = pk->tau_yz[q] = pk->tau_zz[q] = 0.0;
             pk->dd[q] = 0.0;
         }
     }

@@ -233,8 +233,9 @@ static inline int half_runs3(const sph_grid *g, const half3_geometry *c, int ps,
 
 /* Each fluid entry with its half block (half_runs3), the rows colour by
  * colour, each thread a block of consecutive rows of a colour holding an equal
- * share of its fluid particles (wall particles cost the loop nothing). */
-#define ROW_LOOP3(PAIRS)                                                                                          \
+ * share of its fluid particles (wall particles cost the loop nothing). TAIL runs
+ * in the same region after a barrier, as fluid.c's ROW_LOOP's. */
+#define ROW_LOOP3(PAIRS, TAIL)                                                                                    \
     _Pragma("omp parallel num_threads(w->n_threads) reduction(max : visc_max) reduction(+ : pairs)")        \
     {                                                                                                       \
         const int t = thread_num(), nt = thread_count();                                                    \
@@ -263,6 +264,8 @@ static inline int half_runs3(const sph_grid *g, const half3_geometry *c, int ps,
                 }                                                                                           \
             }                                                                                               \
         }                                                                                                   \
+        _Pragma("omp barrier")                                                                              \
+        TAIL;                                                                                               \
     }
 
 /* In 3D a particle's half-block runs hold three entries for each pair (rows of
@@ -473,40 +476,46 @@ static SPH_ALWAYS_INLINE void pairs_gathered3(gathered3 *gb, const sph_pair_cons
 
 #define FLUID_LOOP(MODEL, KERN, FORMS, DIFFUSE)                                                                   \
     ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_RATES, MODEL, KERN, FORMS, DIFFUSE, diff, hgv,   \
-                              mass, &visc_max, &pairs))
+                              mass, &visc_max, &pairs),                                                          \
+              rates_to_particles3(w))
 
-/* SPS on the fast path (fluid.c's sps_stress_packed, in 3D): the velocity gradients by the strain
- * pass into the packed SPS columns, then each fluid entry's stress (pair.h, sph_sps_tau) into
- * them, / rho^2, for the rates to read, and / rho into w->tau. Returns the largest nu_t. */
-static double sps_stress_packed3(sph_world *w, const sph_pair_consts *kp)
+/* The packed sums of this thread's share of rows into the fluid particles' rates (particle order). */
+static void rates_to_particles3(sph_world *w)
 {
-    const sph_pair_consts k = *kp;
-    const int nf = w->n_fluid;
     const sph_grid *g = &w->grid;
     const sph_packed *pk = &w->packed;
-    const int ncx = g->ncell[0], ncy = g->ncell[1], pad = SPH_ROW_PAD, rows = pk->rows;
-    const half3_geometry geo = half3_geometry_of(g, 2.0 * w->h);
-    const double mass = w->mass[0], diff = 0.0, hgv[3] = {0.0, 0.0, 0.0};
+    const int nf = w->n_fluid, ncx = g->ncell[0], pad = SPH_ROW_PAD, *idx = g->index;
+    int r0, r1;
+    thread_range(pk->rows, &r0, &r1);
+    for (int r = r0; r < r1; r++) {
+        const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
+        for (int kk = kb; kk < ke; kk++) {
+            const int j = idx[kk];
+            if (j >= nf) continue;
+            const double *a = pk->acc4 + 4 * (size_t)(kk + off);
+            w->rates.acc[0][j] = a[0];
+            w->rates.acc[1][j] = a[1];
+            w->rates.acc[2][j] = a[2];
+            w->rates.drho[j] = a[3];
+            w->rates.diff_diag[j] = pk->dd[kk + off];
+        }
+    }
+}
+
+/* SPS: each fluid entry's stress (pair.h, sph_sps_tau) from the strain pass's sums in the packed SPS
+ * columns, for this thread's share of rows: / rho into w->tau, / rho^2 into the columns for the rates
+ * to read. Returns the larger of nut_max and the rows' largest nu_t. */
+static double sps_rows3(sph_world *w, double nut_max)
+{
+    const sph_grid *g = &w->grid;
+    const sph_packed *pk = &w->packed;
+    const int nf = w->n_fluid, ncx = g->ncell[0], pad = SPH_ROW_PAD, *idx = g->index;
+    const double cs2 = (w->sps_cs * w->d0) * (w->sps_cs * w->d0), ci = w->sps_ci * w->d0 * w->d0;
     double *col[6];
     packed_tau_columns(pk, col);
-    const int npk = g->cell_start[g->total_cells] + rows * pad;
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int q = 0; q < npk; q++)
-        for (int c = 0; c < 6; c++) col[c][q] = 0.0;
-    double visc_max = 0.0; /* ROW_LOOP3's reductions; the strain pass sets neither */
-    long pairs = 0;
-    if (w->kernel == SPH_KERNEL_WENDLAND) {
-        ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_STRAIN, SPH_VISCOSITY_LAMINAR_SPS,
-                                  SPH_KERNEL_WENDLAND, 0, 0, diff, hgv, mass, &visc_max, &pairs))
-    } else {
-        ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_STRAIN, SPH_VISCOSITY_LAMINAR_SPS,
-                                  SPH_KERNEL_CUBIC, 0, 0, diff, hgv, mass, &visc_max, &pairs))
-    }
-    const double cs2 = (w->sps_cs * w->d0) * (w->sps_cs * w->d0), ci = w->sps_ci * w->d0 * w->d0;
-    const int *idx = g->index;
-    double nut_max = 0.0;
-#pragma omp parallel for schedule(static) num_threads(w->n_threads) reduction(max : nut_max)
-    for (int r = 0; r < rows; r++) {
+    int r0, r1;
+    thread_range(pk->rows, &r0, &r1);
+    for (int r = r0; r < r1; r++) {
         const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
         for (int kk = kb; kk < ke; kk++) {
             const int j = idx[kk], q = kk + off;
@@ -522,15 +531,40 @@ static double sps_stress_packed3(sph_world *w, const sph_pair_consts *kp)
             }
         }
     }
-    (void)visc_max;
-    (void)pairs;
     return nut_max;
+}
+
+/* SPS on the fast path (fluid.c's sps_stress_packed, in 3D): the velocity gradients by the strain
+ * pass into the packed SPS columns, then each fluid entry's stress (pair.h, sph_sps_tau) into
+ * them, / rho^2, for the rates to read, and / rho into w->tau. Returns the largest nu_t. */
+static double sps_stress_packed3(sph_world *w, const sph_pair_consts *kp)
+{
+    const sph_pair_consts k = *kp;
+    const sph_grid *g = &w->grid;
+    const sph_packed *pk = &w->packed;
+    const int ncx = g->ncell[0], ncy = g->ncell[1], pad = SPH_ROW_PAD;
+    const half3_geometry geo = half3_geometry_of(g, 2.0 * w->h);
+    const double mass = w->mass[0], diff = 0.0, hgv[3] = {0.0, 0.0, 0.0};
+    /* the SPS columns start at zero (sph_pack); ROW_LOOP3's max reduction carries the largest nu_t out of
+     * the stress pass, and no pairs */
+    double visc_max = 0.0;
+    long pairs = 0;
+    if (w->kernel == SPH_KERNEL_WENDLAND) {
+        ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_STRAIN, SPH_VISCOSITY_LAMINAR_SPS,
+                                  SPH_KERNEL_WENDLAND, 0, 0, diff, hgv, mass, &visc_max, &pairs),
+                  visc_max = sps_rows3(w, visc_max))
+    } else {
+        ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_STRAIN, SPH_VISCOSITY_LAMINAR_SPS,
+                                  SPH_KERNEL_CUBIC, 0, 0, diff, hgv, mass, &visc_max, &pairs),
+                  visc_max = sps_rows3(w, visc_max))
+    }
+    (void)pairs;
+    return visc_max;
 }
 
 /* The fast path: each pair once, on the packed copy (sph_pack). */
 static void fluid_rates_packed3(sph_world *w)
 {
-    const int nf = w->n_fluid;
     const sph_grid *g = &w->grid;
     const sph_packed *pk = &w->packed;
     const sph_pair_consts k = sph_pair_setup(w);
@@ -539,7 +573,7 @@ static void fluid_rates_packed3(sph_world *w)
     const double hg = w->diffusion_hydrostatic ? w->rho0 / (w->c * w->c) : 0.0;
     const double hgv[3] = {hg * w->gravity[0], hg * w->gravity[1], hg * w->gravity[2]};
     const double mass = w->mass[0]; /* every fluid particle has rho0 d0^3 */
-    const int ncx = g->ncell[0], ncy = g->ncell[1], pad = SPH_ROW_PAD, rows = pk->rows;
+    const int ncx = g->ncell[0], ncy = g->ncell[1], pad = SPH_ROW_PAD;
     const half3_geometry geo = half3_geometry_of(g, 2.0 * w->h);
     const int forms = w->momentum_form != SPH_MOMENTUM_RHO2 || w->continuity_form != SPH_CONTINUITY_MASS || w->tensile;
     /* the accumulators acc4 and dd start at zero (sph_pack) */
@@ -550,22 +584,7 @@ static void fluid_rates_packed3(sph_world *w)
         FLUID_LOOPS(1, diff)
     else
         FLUID_LOOPS(0, diff)
-    /* back to particle order */
-    const int *idx = g->index;
-#pragma omp parallel for schedule(static) num_threads(w->n_threads)
-    for (int r = 0; r < rows; r++) {
-        const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
-        for (int kk = kb; kk < ke; kk++) {
-            const int j = idx[kk];
-            if (j >= nf) continue;
-            const double *a = pk->acc4 + 4 * (size_t)(kk + off);
-            w->rates.acc[0][j] = a[0];
-            w->rates.acc[1][j] = a[1];
-            w->rates.acc[2][j] = a[2];
-            w->rates.drho[j] = a[3];
-            w->rates.diff_diag[j] = pk->dd[kk + off];
-        }
-    }
+    /* FLUID_LOOP put the sums back in particle order (rates_to_particles3) */
     w->rates.visc_max = visc_max;
     w->fluid_pairs = (double)pairs;
 }
