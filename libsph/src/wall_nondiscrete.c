@@ -501,24 +501,22 @@ static void near_walls(const sph_world *w, double *near)
     const double two_h = 2.0 * w->h;
     const sph_wall_segment *walls = w->walls;
     const double *x = w->pos[0], *y = w->pos[1], *z = dim == 3 ? w->pos[2] : w->pos[1];
-    {
 #pragma omp for simd schedule(static)
-        for (int i = 0; i < nf; i++) near[i] = 0.0;
-        for (int k = 0; k < nw; k++) {
-            const double nx = walls[k].normal[0], ny = walls[k].normal[1], ax0 = walls[k].a[0], ay0 = walls[k].a[1];
-            if (dim == 3) {
-                const double nz = walls[k].normal[2], az0 = walls[k].a[2];
+    for (int i = 0; i < nf; i++) near[i] = 0.0;
+    for (int k = 0; k < nw; k++) {
+        const double nx = walls[k].normal[0], ny = walls[k].normal[1], ax0 = walls[k].a[0], ay0 = walls[k].a[1];
+        if (dim == 3) {
+            const double nz = walls[k].normal[2], az0 = walls[k].a[2];
 #pragma omp for simd schedule(static)
-                for (int i = 0; i < nf; i++) {
-                    const double l = (x[i] - ax0) * nx + (y[i] - ay0) * ny + (z[i] - az0) * nz;
-                    near[i] += ((l > 0.0) & (l < two_h)) ? 1.0 : 0.0;
-                }
-            } else {
+            for (int i = 0; i < nf; i++) {
+                const double l = (x[i] - ax0) * nx + (y[i] - ay0) * ny + (z[i] - az0) * nz;
+                near[i] += ((l > 0.0) & (l < two_h)) ? 1.0 : 0.0;
+            }
+        } else {
 #pragma omp for simd schedule(static)
-                for (int i = 0; i < nf; i++) {
-                    const double l = (x[i] - ax0) * nx + (y[i] - ay0) * ny;
-                    near[i] += ((l > 0.0) & (l < two_h)) ? 1.0 : 0.0;
-                }
+            for (int i = 0; i < nf; i++) {
+                const double l = (x[i] - ax0) * nx + (y[i] - ay0) * ny;
+                near[i] += ((l > 0.0) & (l < two_h)) ? 1.0 : 0.0;
             }
         }
     }
