@@ -462,33 +462,42 @@ static row_geometry row_geometry_of(const sph_world *w)
 #define FLUID_LOOP(MODEL, KERN, FORMS, DIFFUSE)                                                                   \
     ROW_LOOP(fluid_pairs_half(&k, pk, ps, rb, re, nrun, MODEL, KERN, FORMS, DIFFUSE, 0, 0, diff, hgx, hgy, 0.0, mass, \
                               &visc_max, &pairs),                                                                 \
-             rates_to_particles(w))
+             sph_rates_from_packed(w))
 
-/* The packed sums of this thread's share of rows into the fluid particles' rates (particle order). */
-static void rates_to_particles(sph_world *w)
+/* The packed sums of this thread's share of rows into the fluid particles' rates (particle order):
+ * 2D's columns ax, ay, dr, 3D's acc4 (ax, ay, az, dr side by side), and dd. */
+void sph_rates_from_packed(sph_world *w)
 {
     const sph_grid *g = &w->grid;
     const sph_packed *pk = &w->packed;
     const int nf = w->n_fluid, ncx = g->ncell[0], pad = SPH_ROW_PAD, *idx = g->index;
-    double *ax = w->rates.acc[0], *ay = w->rates.acc[1], *dr = w->rates.drho, *dd = w->rates.diff_diag;
+    double *const *acc = w->rates.acc, *dr = w->rates.drho, *dd = w->rates.diff_diag;
     int r0, r1;
     thread_range(pk->rows, &r0, &r1);
     for (int r = r0; r < r1; r++) {
         const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
         for (int kk = kb; kk < ke; kk++) {
-            const int j = idx[kk];
+            const int j = idx[kk], q = kk + off;
             if (j >= nf) continue;
-            ax[j] = pk->ax[kk + off];
-            ay[j] = pk->ay[kk + off];
-            dr[j] = pk->dr[kk + off];
-            dd[j] = pk->dd[kk + off];
+            if (pk->acc4) {
+                const double *a = pk->acc4 + 4 * (size_t)q;
+                acc[0][j] = a[0];
+                acc[1][j] = a[1];
+                acc[2][j] = a[2];
+                dr[j] = a[3];
+            } else {
+                acc[0][j] = pk->ax[q];
+                acc[1][j] = pk->ay[q];
+                dr[j] = pk->dr[q];
+            }
+            dd[j] = pk->dd[q];
         }
     }
 }
 
 /* SPS: each fluid entry's tau (pair.h, sph_sps_tau, as sps_stress) from the strain pass's sums, for this
- * thread's share of rows, into w->tau (/ rho) and the packed columns (/ rho^2); the accumulators zeroed for
- * the momentum pass. Returns the larger of nut_max and the rows' largest nu_t. */
+ * thread's share of rows, into w->tau (/ rho) and the packed columns (/ rho^2); the strain sums' columns
+ * zeroed for the momentum pass (dd, which the strain pass leaves alone, is still sph_pack's zero). Returns the larger of nut_max and the rows' largest nu_t. */
 static double sps_rows(sph_world *w, double nut_max)
 {
     const sph_grid *g = &w->grid;
@@ -520,7 +529,7 @@ static double sps_rows(sph_world *w, double nut_max)
             pk->tau_xx[q] = txx;
             pk->tau_xy[q] = txy;
             pk->tau_yy[q] = tyy;
-            pk->ax[q] = pk->ay[q] = pk->dr[q] = pk->dd[q] = 0.0; /* ready for the momentum pass */
+            pk->ax[q] = pk->ay[q] = pk->dr[q] = 0.0; /* the strain sums' columns, ready for the momentum pass */
         }
     }
     return nut_max;
@@ -539,7 +548,6 @@ static double sps_stress_packed(sph_world *w, const sph_pair_consts *kp)
     double visc_max = 0.0; /* ROW_LOOP's reductions: the stress pass's largest nu_t, and no pairs */
     long pairs = 0;
     const strain_columns sums = {pk->ax, pk->dr, pk->ay, NULL, NULL, NULL}; /* g_xx, g_xy + g_yx, g_yy */
-    /* ROW_LOOP's max reduction carries the largest nu_t out of the stress pass */
     if (w->kernel == SPH_KERNEL_WENDLAND) {
         ROW_LOOP(strain_pairs_half(&k, pk, ps, rb, re, nrun, SPH_KERNEL_WENDLAND, 0, 0, mass, sums),
                  visc_max = sps_rows(w, visc_max))
@@ -580,7 +588,7 @@ void sph_fluid_rates(sph_world *w)
         FLUID_LOOPS(1, diff)
     else
         FLUID_LOOPS(0, diff)
-    /* FLUID_LOOP put the sums back in particle order (rates_to_particles) */
+    /* FLUID_LOOP put the sums back in particle order (sph_rates_from_packed) */
     w->rates.visc_max = visc_max;
     w->fluid_pairs = (double)pairs;
 }

@@ -477,30 +477,7 @@ static SPH_ALWAYS_INLINE void pairs_gathered3(gathered3 *gb, const sph_pair_cons
 #define FLUID_LOOP(MODEL, KERN, FORMS, DIFFUSE)                                                                   \
     ROW_LOOP3(pairs_gathered3(&gb, &k, pk, ps, rb, re, nrun, PASS_RATES, MODEL, KERN, FORMS, DIFFUSE, diff, hgv,   \
                               mass, &visc_max, &pairs),                                                          \
-              rates_to_particles3(w))
-
-/* The packed sums of this thread's share of rows into the fluid particles' rates (particle order). */
-static void rates_to_particles3(sph_world *w)
-{
-    const sph_grid *g = &w->grid;
-    const sph_packed *pk = &w->packed;
-    const int nf = w->n_fluid, ncx = g->ncell[0], pad = SPH_ROW_PAD, *idx = g->index;
-    int r0, r1;
-    thread_range(pk->rows, &r0, &r1);
-    for (int r = r0; r < r1; r++) {
-        const int kb = g->cell_start[r * ncx], ke = g->cell_start[(r + 1) * ncx], off = r * pad;
-        for (int kk = kb; kk < ke; kk++) {
-            const int j = idx[kk];
-            if (j >= nf) continue;
-            const double *a = pk->acc4 + 4 * (size_t)(kk + off);
-            w->rates.acc[0][j] = a[0];
-            w->rates.acc[1][j] = a[1];
-            w->rates.acc[2][j] = a[2];
-            w->rates.drho[j] = a[3];
-            w->rates.diff_diag[j] = pk->dd[kk + off];
-        }
-    }
-}
+              sph_rates_from_packed(w))
 
 /* SPS: each fluid entry's stress (pair.h, sph_sps_tau) from the strain pass's sums in the packed SPS
  * columns, for this thread's share of rows: / rho into w->tau, / rho^2 into the columns for the rates
@@ -584,7 +561,7 @@ static void fluid_rates_packed3(sph_world *w)
         FLUID_LOOPS(1, diff)
     else
         FLUID_LOOPS(0, diff)
-    /* FLUID_LOOP put the sums back in particle order (rates_to_particles3) */
+    /* FLUID_LOOP put the sums back in particle order (sph_rates_from_packed) */
     w->rates.visc_max = visc_max;
     w->fluid_pairs = (double)pairs;
 }

@@ -429,6 +429,9 @@ static inline int sph_grid_coord(const sph_grid *g, int d, double x)
 /* fluid.c: the packed copy of the particles, in the grid's order, the fluid loops' accumulators zeroed. */
 sph_status sph_pack(sph_world *w);
 void sph_packed_free(sph_packed *pk);
+/* fluid.c: the packed sums back to the fluid particles' rates, this thread's share of the rows (called
+ * by every thread of a parallel region, after the pair loop's barrier). */
+void sph_rates_from_packed(sph_world *w);
 /* fluid.c: particle-particle rates, Eqs. 7-10 and 16. */
 void sph_fluid_rates(sph_world *w);
 /* The Shepard filter: rho_i = sum m_j W_ij / sum (m_j / rho_j) W_ij over the fluid. */
